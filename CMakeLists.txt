@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.22)
+project(discsim VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+# Keep assertions in optimised test builds (RelWithDebInfo defines NDEBUG otherwise).
+string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELWITHDEBINFO "${CMAKE_CXX_FLAGS_RELWITHDEBINFO}")
+string(REPLACE "-O2" "-O3" CMAKE_CXX_FLAGS_RELWITHDEBINFO "${CMAKE_CXX_FLAGS_RELWITHDEBINFO}")
+
+option(DISCSIM_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+option(DISCSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DISCSIM_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(DISCSIM_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(DISCSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(DISCSIM_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(PkgConfig REQUIRED)
+# Double-precision Bullet (Debian's libbullet-dev ships both builds; the float64 one is ours).
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+# contact_model: pure force laws, no dependency but Eigen.
+add_library(discsim_contact STATIC
+  contact_model/materials.cpp
+  contact_model/contact_law.cpp
+  contact_model/registry.cpp)
+target_include_directories(discsim_contact PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(discsim_contact PUBLIC Eigen3::Eigen)
+
+# physics: particles, integrator, pan, Bullet broadphase (Bullet is private to it).
+add_library(discsim_physics STATIC
+  physics/particle_store.cpp
+  physics/disc_geometry.cpp
+  physics/neighbor_list.cpp
+  physics/broadphase_bullet.cpp
+  physics/time_step.cpp
+  physics/filling.cpp
+  physics/world.cpp
+  physics/disc_setup.cpp)
+target_link_libraries(discsim_physics PUBLIC discsim_contact PRIVATE PkgConfig::BULLET)
+
+add_executable(discsim app/main.cpp app/disc_run.cpp)
+target_include_directories(discsim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
+target_link_libraries(discsim PRIVATE discsim_physics CLI11::CLI11)
+
+add_executable(bench_disc bench/bench_disc.cpp app/disc_run.cpp)
+target_include_directories(bench_disc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
+target_link_libraries(bench_disc PRIVATE discsim_physics CLI11::CLI11)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,33 @@
+// SPDX-License-Identifier: MIT
+// Viscous damping of the Hertz-Mindlin model, from the coefficient of restitution.
+//
+//   beta = ln e / sqrt(ln^2 e + pi^2)            (beta <= 0)
+//   c    = -2 sqrt(5/6) beta sqrt(S m*)          (>= 0)
+//   F^d  = -c v_rel                              opposing the relative velocity component
+//
+// used for the normal part with S = S_n and for the tangential part with S = S_t.
+// Source: Tsuji, Tanaka & Ishida, Powder Technol. 71 (1992) 239-250 (the sqrt(5/6) factor of the
+// Hertzian model); EDEM's Hertz-Mindlin (no slip) model as restated in the rotating-disc study
+// (KONA 2024, doi 10.14356/kona.2024016) section 2. Known deviation: because the coefficient
+// grows as delta^(1/4) the achieved restitution is not exactly the input at low e (published by
+// tests/contact_model/chung_ooi_test.cpp, test 3).
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+namespace discsim::damping {
+
+/// beta(e) for e in (0, 1]; beta = 0 at e = 1.
+inline double betaFromRestitution(double restitution) {
+  const double logE = std::log(restitution);
+  return logE / std::sqrt(logE * logE + std::numbers::pi * std::numbers::pi);
+}
+
+/// Damping coefficient c (unit: N s/m) for stiffness S (N/m) and equivalent mass m* (kg).
+inline double coefficient(double beta, double stiffness, double effectiveMass) {
+  static constexpr double kTwoSqrtFiveSixths = 1.8257418583505538;  // 2 sqrt(5/6)
+  return -kTwoSqrtFiveSixths * beta * std::sqrt(stiffness * effectiveMass);
+}
+
+}  // namespace discsim::damping

@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: MIT
+// Candidate pairs from Bullet's broadphase. The only file of discsim that sees Bullet.
+//
+// Design (measured with Debian's Bullet 3.24, double precision):
+//  - A btCollisionWorld owns one btCollisionObject per bead (btSphereShape) and one kinematic
+//    object for the pan (btCylinderShapeZ holding the pan's true pose). Its dynamics world,
+//    narrowphase, manifolds and solver are never used: we set every AABB ourselves and read
+//    Bullet's overlapping-pair cache (a "pass over the pair cache" instead of a near callback).
+//  - btCollisionWorld::updateAabbs would inflate each AABB by gContactBreakingThreshold (0.02 m,
+//    three bead radii), so it is not called; AABBs are set with btBroadphaseInterface::setAabb.
+//  - btDbvtBroadphase fattens its leaves by a fixed 0.05 (Bullet units). In SI that is 50 mm and
+//    gives millions of pairs; Bullet coordinates are therefore scaled (default x100), making the
+//    fat margin 0.5 mm of real space.
+//  - Objects never deactivate (DISABLE_DEACTIVATION), so no AABB stops being updated.
+//  - The cache may keep stale pairs (it cleans a fraction per update); the caller filters every
+//    candidate by exact distance, so the cache only needs to be a superset.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <utility>
+#include <vector>
+
+namespace discsim {
+
+struct DiscSpec;
+
+struct BroadphaseStats {
+  long updates = 0;             ///< pair-cache refreshes so far
+  std::size_t cachePairs = 0;   ///< bead-bead pairs in Bullet's cache at the last update
+};
+
+class BulletBroadphase {
+ public:
+  /// scale: Bullet units per metre.
+  explicit BulletBroadphase(double scale = 100.0);
+  ~BulletBroadphase();
+  BulletBroadphase(const BulletBroadphase&) = delete;
+  BulletBroadphase& operator=(const BulletBroadphase&) = delete;
+
+  /// Adds the kinematic pan body (cylinder enclosing the pan's inner volume and lip).
+  void setDisc(const DiscSpec& spec);
+  /// Moves the pan body to its current pose (called every step).
+  void setDiscPose(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& origin);
+
+  /// Sets each bead's AABB to centre +- (radius + margin) (margin in m), refreshes Bullet's pair
+  /// cache and returns the bead-bead pairs (i < j) and the beads paired with the pan.
+  /// Beads with active[i] == 0 are parked far away and paired with nothing.
+  void update(const std::vector<Eigen::Vector3d>& position, const std::vector<double>& radius,
+              const std::vector<std::uint8_t>& lost, double margin,
+              std::vector<std::pair<int, int>>& beadPairs, std::vector<int>& discBeads);
+
+  const BroadphaseStats& stats() const { return stats_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  BroadphaseStats stats_;
+};
+
+}  // namespace discsim

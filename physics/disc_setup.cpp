@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: MIT
+#include "physics/disc_setup.h"
+
+#include <cmath>
+
+#include "physics/filling.h"
+
+namespace discsim {
+
+std::unique_ptr<World> makeDiscWorld(const DiscCase& c) {
+  auto world = std::make_unique<World>(c.materials, c.world);
+  DiscSpec spec = c.disc;
+  spec.angularSpeed = 0.0;
+  world->setDisc(spec);
+  const long n = beadsForFillDegree(c.fillFraction, spec, c.solidFraction, c.beadDiameter);
+  const double r = 0.5 * c.beadDiameter;
+  for (const auto& x : fillPan(*world->disc(), n, r, c.insertionGap, c.seed))
+    world->particles().add(x, r, c.materials.particle.density);
+  return world;
+}
+
+double settleBed(World& world, const DiscCase& c, const std::function<void(const World&)>& progress) {
+  world.disc()->setAngularSpeed(0.0);
+  const double window = 0.05;
+  const long stepsPerWindow = std::max(1L, std::lround(window / c.world.timeStep));
+  const double start = world.time();
+  const double n = static_cast<double>(std::max<std::size_t>(world.particles().size(), 1));
+  while (world.time() - start < c.maxSettleTime) {
+    double peak = 0.0;
+    for (long s = 0; s < stepsPerWindow; ++s) {
+      world.step();
+      peak = std::max(peak, world.diagnostics().kineticEnergy / n);
+    }
+    if (progress) progress(world);
+    if (peak < c.settledKineticPerBead) break;
+  }
+  return world.time() - start;
+}
+
+}  // namespace discsim

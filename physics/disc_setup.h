@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+// A disc case in SI units and the study's protocol steps that build on World: fill the pan
+// without overlap, settle the bed with the pan at rest, then spin it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+
+#include "physics/world.h"
+
+namespace discsim {
+
+struct DiscCase {
+  DiscSpec disc;                        ///< pan geometry, inclination (rad)
+  double fillFraction = 0.05;           ///< FD as a fraction of the pan volume (0.05 = 5 %)
+  double solidFraction = 0.60;          ///< bulk solid fraction phi of the bed
+  double beadDiameter = 6.35e-3;        ///< (unit: m)
+  double spinSpeed = 2.0943951023931953;///< Omega after settling (unit: rad/s); 20 rpm
+  MaterialSet materials = studyMeasuredSet();
+  WorldSettings world;                  ///< dt, gravity, skin, rolling model
+  double insertionGap = 0.10;           ///< lattice spacing d (1 + gap) at insertion
+  std::uint64_t seed = 1;               ///< insertion jitter
+  double maxSettleTime = 2.0;           ///< cap on the settling phase (unit: s)
+  double settledKineticPerBead = 1.0e-8;///< settled when KE / N below this (unit: J)
+};
+
+/// A world holding the pan and N = beadsForFillDegree(...) beads placed without overlap.
+std::unique_ptr<World> makeDiscWorld(const DiscCase& c);
+
+/// Steps with the pan at rest until KE per bead stays below the threshold over 0.05 s or the
+/// cap is reached; returns the settling time (s). progress(t) is called every ~0.05 s.
+double settleBed(World& world, const DiscCase& c,
+                 const std::function<void(const World&)>& progress = {});
+
+}  // namespace discsim

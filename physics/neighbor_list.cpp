@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: MIT
+#include "physics/neighbor_list.h"
+
+#include <algorithm>
+
+namespace discsim {
+
+void NeighborList::rebuild(std::size_t n, const std::vector<std::pair<int, int>>& pairs) {
+  // Counting sort by i into the scratch arrays.
+  scratchStart_.assign(n + 1, 0);
+  for (const auto& p : pairs) ++scratchStart_[p.first + 1];
+  for (std::size_t i = 0; i < n; ++i) scratchStart_[i + 1] += scratchStart_[i];
+  scratchPartner_.resize(pairs.size());
+  {
+    std::vector<int> fill(scratchStart_.begin(), scratchStart_.end() - 1);
+    for (const auto& p : pairs) scratchPartner_[fill[p.first]++] = p.second;
+  }
+  // Sort each (short) row and drop duplicates.
+  int write = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int begin = scratchStart_[i], end = scratchStart_[i + 1];
+    std::sort(scratchPartner_.begin() + begin, scratchPartner_.begin() + end);
+    scratchStart_[i] = write;
+    for (int k = begin; k < end; ++k)
+      if (k == begin || scratchPartner_[k] != scratchPartner_[k - 1])
+        scratchPartner_[write++] = scratchPartner_[k];
+  }
+  scratchStart_[n] = write;
+  scratchPartner_.resize(write);
+
+  // Merge old rows into the new ones to carry history.
+  scratchHistory_.assign(write, ContactHistory{});
+  scratchTouching_.assign(write, 0);
+  const std::size_t oldRows = rowStart.empty() ? 0 : rowStart.size() - 1;
+  for (std::size_t i = 0; i < n && i < oldRows; ++i) {
+    int a = rowStart[i];
+    const int aEnd = rowStart[i + 1];
+    for (int b = scratchStart_[i]; b < scratchStart_[i + 1] && a < aEnd; ++b) {
+      while (a < aEnd && partner[a] < scratchPartner_[b]) ++a;
+      if (a < aEnd && partner[a] == scratchPartner_[b]) {
+        scratchHistory_[b] = history[a];
+        scratchTouching_[b] = touching[a];
+      }
+    }
+  }
+  rowStart.swap(scratchStart_);
+  partner.swap(scratchPartner_);
+  history.swap(scratchHistory_);
+  touching.swap(scratchTouching_);
+}
+
+}  // namespace discsim

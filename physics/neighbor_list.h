@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+// Verlet list of candidate bead pairs in CSR form, with each pair's contact history.
+//
+// Rows are sorted by j, so a rebuild carries every pair's history to the new list by merging the
+// old and the new row of each bead (as LAMMPS' fix neigh/history does). A pair in contact is
+// always in both lists (its distance is below the cut-off), so no history is ever lost while the
+// contact lasts; Bullet's manifolds are never used for it.
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "contact_model/contact_law.h"
+
+namespace discsim {
+
+struct NeighborList {
+  std::vector<int> rowStart;               ///< CSR offsets                 (N+1)
+  std::vector<int> partner;                ///< j of each pair, j > i       (P)
+  std::vector<ContactHistory> history;     ///< per pair                    (P)
+  std::vector<std::uint8_t> touching;      ///< in contact at the last step (P)
+
+  std::size_t pairCount() const { return partner.size(); }
+
+  /// Replaces the list with `pairs` (i < j, any order, no duplicates needed), keeping the history
+  /// of every pair present in both lists.
+  void rebuild(std::size_t particleCount, const std::vector<std::pair<int, int>>& pairs);
+
+ private:
+  std::vector<int> scratchStart_, scratchPartner_;
+  std::vector<ContactHistory> scratchHistory_;
+  std::vector<std::uint8_t> scratchTouching_;
+};
+
+}  // namespace discsim

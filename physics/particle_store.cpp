@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: MIT
+#include "physics/particle_store.h"
+
+#include <numbers>
+
+namespace discsim {
+
+std::size_t ParticleStore::add(const Eigen::Vector3d& x, double r, double density,
+                               const Eigen::Vector3d& v) {
+  const double m = density * (4.0 / 3.0) * std::numbers::pi * r * r * r;
+  const double inertiaValue = 0.4 * m * r * r;
+  position.push_back(x);
+  velocity.push_back(v);
+  angularVelocity.push_back(Eigen::Vector3d::Zero());
+  force.push_back(Eigen::Vector3d::Zero());
+  torque.push_back(Eigen::Vector3d::Zero());
+  radius.push_back(r);
+  mass.push_back(m);
+  invMass.push_back(1.0 / m);
+  inertia.push_back(inertiaValue);
+  invInertia.push_back(1.0 / inertiaValue);
+  rollingBudget.push_back(0.0);
+  lost.push_back(0);
+  return position.size() - 1;
+}
+
+void ParticleStore::fix(std::size_t i) {
+  invMass[i] = 0.0;
+  invInertia[i] = 0.0;
+  velocity[i].setZero();
+  angularVelocity[i].setZero();
+}
+
+void ParticleStore::lockRotation(std::size_t i) {
+  invInertia[i] = 0.0;
+  angularVelocity[i].setZero();
+}
+
+}  // namespace discsim

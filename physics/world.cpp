@@ -1,0 +1,348 @@
+// SPDX-License-Identifier: MIT
+#include "physics/world.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "physics/broadphase_bullet.h"
+
+namespace discsim {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+}  // namespace
+
+World::World(const MaterialSet& materials, const WorldSettings& settings)
+    : materials_(materials), settings_(settings),
+      broadphase_(std::make_unique<BulletBroadphase>(settings.broadphaseScale)) {
+  validate(materials_);
+  if (!(settings_.timeStep > 0.0)) throw std::invalid_argument("time step must be > 0 s");
+  if (!(settings_.skin > 0.0)) throw std::invalid_argument("skin must be > 0 m");
+  pp_ = makePairParams(materials_.particle, materials_.particle, materials_.particleParticle);
+  pw_ = makePairParams(materials_.particle, materials_.wall, materials_.particleWall);
+  pPlate_ = pp_;
+  switch (settings_.rollingModel) {
+    case rolling::Model::Edem: computeForcesFn_ = &World::computeForces<rolling::Model::Edem>; break;
+    case rolling::Model::Cdt: computeForcesFn_ = &World::computeForces<rolling::Model::Cdt>; break;
+    case rolling::Model::Epsd2: computeForcesFn_ = &World::computeForces<rolling::Model::Epsd2>; break;
+  }
+}
+
+World::~World() = default;
+
+void World::setDisc(const DiscSpec& spec) {
+  disc_.emplace(spec);
+  broadphase_->setDisc(spec);
+  prepared_ = false;
+}
+
+int World::addPlane(const PlaneWall& plane) {
+  PlaneWall p = plane;
+  p.normal.normalize();
+  planes_.push_back(p);
+  prepared_ = false;
+  return static_cast<int>(planes_.size()) - 1;
+}
+
+void World::invalidateNeighbors() { neighborsStale_ = true; }
+
+TimeStepCheck World::timeStepCheck() const {
+  double rMin = 0.0;
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    if (particles_.invMass[i] > 0.0 && (rMin == 0.0 || particles_.radius[i] < rMin))
+      rMin = particles_.radius[i];
+  if (rMin == 0.0) rMin = particles_.radius.empty() ? 3.175e-3 : particles_.radius[0];
+  return checkTimeStep(materials_, rMin, settings_.impactSpeed, settings_.timeStep);
+}
+
+void World::prepare() {
+  if (!prepared_ && diag_.step == 0) {
+    const TimeStepCheck check = timeStepCheck();
+    if (!check.ok && !settings_.forceTimeStep)
+      throw std::invalid_argument("time step too large: " + check.message +
+                                  " (reduce dt or force it)");
+  }
+  const std::size_t n = particles_.size();
+  wallHistory_.assign(n * wallSlots(), ContactHistory{});
+  wallTouching_.assign(n * wallSlots(), 0);
+  neighborsStale_ = true;
+  prepared_ = true;
+  updateNeighbors();
+  (this->*computeForcesFn_)();
+}
+
+void World::updateNeighbors() {
+  const auto t0 = Clock::now();
+  const ParticleStore& p = particles_;
+  const double halfSkin = 0.5 * settings_.skin;
+  broadphase_->update(p.position, p.radius, p.lost, halfSkin, rawPairs_, discBeads_);
+  // Exact filter: keep pairs closer than r_i + r_j + skin.
+  filteredPairs_.clear();
+  for (const auto& [i, j] : rawPairs_) {
+    const double cut = p.radius[i] + p.radius[j] + settings_.skin;
+    if ((p.position[i] - p.position[j]).squaredNorm() < cut * cut) filteredPairs_.emplace_back(i, j);
+  }
+  neighbors_.rebuild(p.size(), filteredPairs_);
+  std::sort(discBeads_.begin(), discBeads_.end());
+  positionAtBuild_ = p.position;
+  maxDisplacement2_ = 0.0;
+  neighborsStale_ = false;
+  ++diag_.listBuilds;
+  std::size_t active = 0;
+  for (auto l : p.lost) active += l ? 0 : 1;
+  const double beads = static_cast<double>(std::max<std::size_t>(active, 1));
+  diag_.candidatePairsPerBead = static_cast<double>(neighbors_.pairCount()) / beads;
+  diag_.cachePairsPerBead = static_cast<double>(broadphase_->stats().cachePairs) / beads;
+  diag_.broadphaseSeconds += secondsSince(t0);
+}
+
+void World::step() {
+  if (!prepared_ || wallTouching_.size() != particles_.size() * wallSlots()) prepare();
+  const double dt = settings_.timeStep;
+
+  auto t0 = Clock::now();
+  integrateFirstHalf();
+  diag_.integrationSeconds += secondsSince(t0);
+
+  if (disc_) {
+    disc_->advance(dt);
+    broadphase_->setDiscPose(disc_->bodyRotation(), disc_->spec().origin);
+  }
+  const double halfSkin = 0.5 * settings_.skin;
+  if (neighborsStale_ || maxDisplacement2_ > halfSkin * halfSkin) updateNeighbors();
+
+  t0 = Clock::now();
+  (this->*computeForcesFn_)();
+  diag_.forceSeconds += secondsSince(t0);
+
+  t0 = Clock::now();
+  integrateSecondHalf();
+  diag_.integrationSeconds += secondsSince(t0);
+  ++diag_.step;
+  diag_.time += dt;
+}
+
+void World::advance(double duration) {
+  const long steps = std::lround(duration / settings_.timeStep);
+  for (long s = 0; s < steps; ++s) step();
+}
+
+void World::integrateFirstHalf() {
+  ParticleStore& p = particles_;
+  const double dt = settings_.timeStep, half = 0.5 * dt;
+  const bool edem = settings_.rollingModel == rolling::Model::Edem;
+  double maxD2 = maxDisplacement2_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.invMass[i] > 0.0) {
+      p.velocity[i] += (half * p.invMass[i]) * p.force[i];
+      p.position[i] += dt * p.velocity[i];
+      maxD2 = std::max(maxD2, (p.position[i] - positionAtBuild_[i]).squaredNorm());
+    }
+    if (p.invInertia[i] > 0.0) {
+      p.angularVelocity[i] += (half * p.invInertia[i]) * p.torque[i];
+      if (edem) rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i], p.invInertia[i], half);
+    }
+  }
+  maxDisplacement2_ = maxD2;
+}
+
+void World::integrateSecondHalf() {
+  ParticleStore& p = particles_;
+  const double half = 0.5 * settings_.timeStep;
+  const bool edem = settings_.rollingModel == rolling::Model::Edem;
+  const Eigen::Vector3d g = settings_.gravity;
+  double kinetic = 0.0, potential = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.lost[i]) continue;
+    if (p.invMass[i] > 0.0) p.velocity[i] += (half * p.invMass[i]) * p.force[i];
+    if (p.invInertia[i] > 0.0) {
+      p.angularVelocity[i] += (half * p.invInertia[i]) * p.torque[i];
+      if (edem) rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i], p.invInertia[i], half);
+    }
+    if (!p.position[i].allFinite() || !p.velocity[i].allFinite() ||
+        !p.angularVelocity[i].allFinite()) {
+      ++diag_.nonFinite;
+      p.lost[i] = 1;
+      p.fix(i);
+      continue;
+    }
+    if (disc_ && p.invMass[i] > 0.0 && !disc_->contains(p.position[i])) {
+      // Retire the bead: it stops moving and takes part in nothing from now on.
+      ++diag_.beadsLost;
+      p.lost[i] = 1;
+      p.fix(i);
+      for (std::size_t s = 0; s < wallSlots(); ++s) {
+        wallHistory_[i * wallSlots() + s] = ContactHistory{};
+        wallTouching_[i * wallSlots() + s] = 0;
+      }
+      neighborsStale_ = true;
+      continue;
+    }
+    kinetic += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
+               0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
+    potential -= p.mass[i] * g.dot(p.position[i]);
+  }
+  diag_.kineticEnergy = kinetic;
+  diag_.potentialEnergy = potential;
+}
+
+template <rolling::Model kRolling>
+void World::wallContact(std::size_t i, const WallContact& c, const PairParams& params,
+                        const Eigen::Vector3d& wallVelocity, const Eigen::Vector3d& wallOmega,
+                        ContactHistory& history) {
+  ParticleStore& p = particles_;
+  const double r = p.radius[i];
+  const double arm = r - 0.5 * c.overlap;
+  const ContactGeometry g{c.normal, c.overlap, c.effectiveRadius, p.mass[i], arm, 0.0};
+  const Eigen::Vector3d relativeVelocity =
+      p.velocity[i] + p.angularVelocity[i].cross(-arm * c.normal) - wallVelocity;
+  const ContactKinematics k{relativeVelocity, p.angularVelocity[i], wallOmega, p.invInertia[i]};
+  const ContactOutput out = evaluateContact<kRolling>(params, g, k, settings_.timeStep, history);
+  p.force[i] += out.force;
+  p.torque[i] += out.torqueI;
+  p.rollingBudget[i] += out.edemBudgetI;
+  ++diag_.contactsPW;
+  diag_.maxOverlapRatio = std::max(diag_.maxOverlapRatio, 0.5 * c.overlap / r);
+  diag_.maxForcePW = std::max(diag_.maxForcePW, out.force.norm());
+  if (settings_.trackElasticEnergy) {
+    const hertz::NormalResult hn = hertz::normal(params.effectiveYoungs, c.effectiveRadius, c.overlap);
+    const double st = mindlin::stiffness(params.effectiveShear, c.effectiveRadius, c.overlap);
+    diag_.elasticEnergy += 0.4 * hn.force * c.overlap + 0.5 * st * history.shear.squaredNorm();
+  }
+}
+
+template <rolling::Model kRolling>
+void World::computeForces() {
+  ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  const double dt = settings_.timeStep;
+  const Eigen::Vector3d g = settings_.gravity;
+  diag_.contactsPP = diag_.contactsPW = 0;
+  diag_.maxForcePP = diag_.maxForcePW = 0.0;
+  diag_.maxOverlapRatio = 0.0;
+  diag_.elasticEnergy = 0.0;
+
+  // Body forces.
+  for (std::size_t i = 0; i < n; ++i) {
+    p.force[i] = p.mass[i] * g;
+    p.torque[i].setZero();
+    p.rollingBudget[i] = 0.0;
+  }
+
+  // Particle-particle contacts over the Verlet list.
+  double maxForce = 0.0, maxOverlap = 0.0;
+  Eigen::Vector3d maxForcePoint = Eigen::Vector3d::Zero();
+  int contacts = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int rowEnd = neighbors_.rowStart[i + 1];
+    for (int k = neighbors_.rowStart[i]; k < rowEnd; ++k) {
+      const int j = neighbors_.partner[k];
+      const Eigen::Vector3d d = p.position[i] - p.position[j];
+      const double sumRadii = p.radius[i] + p.radius[j];
+      const double dist2 = d.squaredNorm();
+      const double invMassSum = p.invMass[i] + p.invMass[j];
+      if (dist2 >= sumRadii * sumRadii || invMassSum == 0.0) {
+        if (neighbors_.touching[k]) {
+          neighbors_.history[k] = ContactHistory{};
+          neighbors_.touching[k] = 0;
+        }
+        continue;
+      }
+      const double dist = std::sqrt(dist2);
+      const Eigen::Vector3d normal = d / dist;
+      const double overlap = sumRadii - dist;
+      const double armI = p.radius[i] - 0.5 * overlap, armJ = p.radius[j] - 0.5 * overlap;
+      const ContactGeometry geom{normal, overlap, mixing::effectiveRadius(p.radius[i], p.radius[j]),
+                                 1.0 / invMassSum, armI, armJ};
+      const Eigen::Vector3d relativeVelocity =
+          (p.velocity[i] - armI * p.angularVelocity[i].cross(normal)) -
+          (p.velocity[j] + armJ * p.angularVelocity[j].cross(normal));
+      const ContactKinematics kin{relativeVelocity, p.angularVelocity[i], p.angularVelocity[j],
+                                  p.invInertia[i] + p.invInertia[j]};
+      ContactHistory& h = neighbors_.history[k];
+      const ContactOutput out = evaluateContact<kRolling>(pp_, geom, kin, dt, h);
+      neighbors_.touching[k] = 1;
+      p.force[i] += out.force;
+      p.force[j] -= out.force;
+      p.torque[i] += out.torqueI;
+      p.torque[j] += out.torqueJ;
+      p.rollingBudget[i] += out.edemBudgetI;
+      p.rollingBudget[j] += out.edemBudgetJ;
+      ++contacts;
+      const double fmag2 = out.force.squaredNorm();
+      if (fmag2 > maxForce) {
+        maxForce = fmag2;
+        maxForcePoint = p.position[i] - armI * normal;
+      }
+      maxOverlap = std::max(maxOverlap, overlap / (2.0 * std::min(p.radius[i], p.radius[j])));
+      if (settings_.trackElasticEnergy) {
+        const hertz::NormalResult hn = hertz::normal(pp_.effectiveYoungs, geom.effectiveRadius, overlap);
+        const double st = mindlin::stiffness(pp_.effectiveShear, geom.effectiveRadius, overlap);
+        diag_.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * h.shear.squaredNorm();
+      }
+    }
+  }
+  diag_.contactsPP = contacts;
+  diag_.maxForcePP = std::sqrt(maxForce);
+  diag_.maxForcePPPoint = maxForcePoint;
+  diag_.maxOverlapRatio = maxOverlap;
+
+  const std::size_t slots = wallSlots();
+  // Pan contacts, for the beads Bullet pairs with the pan body.
+  if (disc_) {
+    std::array<WallContact, kDiscFeatureCount> found;
+    const Eigen::Vector3d omega = disc_->angularVelocity();
+    for (const int bead : discBeads_) {
+      const std::size_t i = static_cast<std::size_t>(bead);
+      if (p.lost[i]) continue;
+      const int count = disc_->contacts(p.position[i], p.radius[i], found);
+      bool inContact[kDiscFeatureCount] = {false, false, false};
+      for (int c = 0; c < count; ++c) {
+        const std::size_t slot = i * slots + static_cast<std::size_t>(found[c].feature);
+        inContact[found[c].feature] = true;
+        wallContact<kRolling>(i, found[c], pw_, disc_->wallVelocity(found[c].point), omega,
+                              wallHistory_[slot]);
+        wallTouching_[slot] = 1;
+      }
+      for (int f = 0; f < kDiscFeatureCount; ++f) {
+        const std::size_t slot = i * slots + static_cast<std::size_t>(f);
+        if (!inContact[f] && wallTouching_[slot]) {
+          wallHistory_[slot] = ContactHistory{};
+          wallTouching_[slot] = 0;
+        }
+      }
+    }
+  }
+
+  // Plane walls.
+  for (std::size_t w = 0; w < planes_.size(); ++w) {
+    const PlaneWall& plane = planes_[w];
+    const PairParams& params = plane.particleMaterial ? pPlate_ : pw_;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (p.lost[i] || p.invMass[i] == 0.0) continue;
+      const std::size_t slot = i * slots + kDiscFeatureCount + w;
+      const double dist = (p.position[i] - plane.point).dot(plane.normal);
+      const double overlap = p.radius[i] - dist;
+      if (overlap <= 0.0) {
+        if (wallTouching_[slot]) {
+          wallHistory_[slot] = ContactHistory{};
+          wallTouching_[slot] = 0;
+        }
+        continue;
+      }
+      const WallContact c{static_cast<int>(w), plane.normal, overlap, p.radius[i],
+                          p.position[i] - (p.radius[i] - 0.5 * overlap) * plane.normal};
+      wallContact<kRolling>(i, c, params, plane.velocity, Eigen::Vector3d::Zero(),
+                            wallHistory_[slot]);
+      wallTouching_[slot] = 1;
+    }
+  }
+  diag_.maxOverlapRatioEver = std::max(diag_.maxOverlapRatioEver, diag_.maxOverlapRatio);
+}
+
+}  // namespace discsim

@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: MIT
+// The DEM world: beads, the pan and optional plane walls, advanced by velocity Verlet.
+//
+// Step stages (each timed in StepDiagnostics):
+//   integrateFirstHalf   v += dt/2 F/m, w += dt/2 T/I (+ edem rolling budget), x += dt v
+//   advance pan          spin angle += Omega dt; Bullet's kinematic pan body gets the new pose
+//   updateNeighbors      only when some bead moved more than skin/2 since the last build
+//                        (Verlet criterion): Bullet's broadphase + exact distance filter
+//   computeForces        gravity, pp contacts over the Verlet list, pan and plane contacts
+//   integrateSecondHalf  v += dt/2 F/m, w += dt/2 T/I; energies, NaN and lost-bead checks
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "contact_model/contact_law.h"
+#include "contact_model/materials.h"
+#include "physics/disc_geometry.h"
+#include "physics/neighbor_list.h"
+#include "physics/particle_store.h"
+#include "physics/step_diagnostics.h"
+#include "physics/time_step.h"
+
+namespace discsim {
+
+class BulletBroadphase;
+
+struct WorldSettings {
+  double timeStep = 4.0e-5;                      ///< dt (unit: s)
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};      ///< (unit: m/s^2)
+  double skin = 0.5e-3;                          ///< Verlet skin (unit: m)
+  rolling::Model rollingModel = rolling::Model::Edem;
+  double broadphaseScale = 100.0;                ///< Bullet units per metre
+  double impactSpeed = 2.0;                      ///< for the contact-time check (unit: m/s)
+  bool forceTimeStep = false;                    ///< run even if dt fails the check
+  bool trackElasticEnergy = false;               ///< sum contact elastic energy each step
+};
+
+/// An infinite plane wall (test boxes, calibration plates).
+struct PlaneWall {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();     ///< a point on the plane (unit: m)
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   ///< unit, towards the beads
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< translation (unit: m/s)
+  bool particleMaterial = false;  ///< made of the bead material with the pp parameters
+};
+
+class World {
+ public:
+  World(const MaterialSet& materials, const WorldSettings& settings);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  ParticleStore& particles() { return particles_; }
+  const ParticleStore& particles() const { return particles_; }
+  const MaterialSet& materials() const { return materials_; }
+  const WorldSettings& settings() const { return settings_; }
+
+  void setDisc(const DiscSpec& spec);
+  DiscGeometry* disc() { return disc_ ? &*disc_ : nullptr; }
+  const DiscGeometry* disc() const { return disc_ ? &*disc_ : nullptr; }
+  int addPlane(const PlaneWall& plane);
+  PlaneWall& plane(int index) { return planes_[index]; }
+  void setGravity(const Eigen::Vector3d& g) { settings_.gravity = g; }
+
+  /// dt against its limits for the smallest bead (call after adding beads).
+  TimeStepCheck timeStepCheck() const;
+
+  /// One time step. The first call checks dt (throws std::invalid_argument when too large and
+  /// not forced) and builds the neighbour list.
+  void step();
+  /// Steps until the simulated time has advanced by `duration` (unit: s).
+  void advance(double duration);
+
+  double time() const { return diag_.time; }
+  const StepDiagnostics& diagnostics() const { return diag_; }
+  const NeighborList& neighbors() const { return neighbors_; }
+  /// The last Verlet-list input from Bullet (bead pairs, before the distance filter).
+  const std::vector<std::pair<int, int>>& broadphasePairs() const { return rawPairs_; }
+  /// Forces the neighbour list to be rebuilt now (e.g. after moving beads by hand).
+  void invalidateNeighbors();
+
+ private:
+  template <rolling::Model kRolling> void computeForces();
+  template <rolling::Model kRolling>
+  void wallContact(std::size_t i, const WallContact& c, const PairParams& params,
+                   const Eigen::Vector3d& wallVelocity, const Eigen::Vector3d& wallOmega,
+                   ContactHistory& history);
+  void prepare();
+  void updateNeighbors();
+  void integrateFirstHalf();
+  void integrateSecondHalf();
+  std::size_t wallSlots() const { return kDiscFeatureCount + planes_.size(); }
+
+  MaterialSet materials_;
+  WorldSettings settings_;
+  PairParams pp_, pw_, pPlate_;
+  ParticleStore particles_;
+  std::optional<DiscGeometry> disc_;
+  std::vector<PlaneWall> planes_;
+  std::unique_ptr<BulletBroadphase> broadphase_;
+  NeighborList neighbors_;
+  std::vector<std::pair<int, int>> rawPairs_, filteredPairs_;
+  std::vector<int> discBeads_;
+  std::vector<Eigen::Vector3d> positionAtBuild_;
+  std::vector<ContactHistory> wallHistory_;       ///< (N x wallSlots)
+  std::vector<std::uint8_t> wallTouching_;        ///< (N x wallSlots)
+  double maxDisplacement2_ = 0.0;
+  bool prepared_ = false;
+  bool neighborsStale_ = true;
+  void (World::*computeForcesFn_)() = nullptr;
+  StepDiagnostics diag_;
+};
+
+}  // namespace discsim

@@ -1,0 +1,14 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per source folder; each test file mirrors the file it tests.
+file(GLOB CONTACT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/contact_model/*_test.cpp)
+file(GLOB PHYSICS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/*_test.cpp)
+
+add_executable(contact_model_tests ${CONTACT_TESTS})
+target_link_libraries(contact_model_tests PRIVATE discsim_physics GTest::gtest_main)
+gtest_discover_tests(contact_model_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+add_executable(physics_tests ${PHYSICS_TESTS})
+target_link_libraries(physics_tests PRIVATE discsim_physics GTest::gtest_main)
+gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
