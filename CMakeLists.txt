@@ -52,7 +52,8 @@ add_library(discsim_physics STATIC
   physics/time_step.cpp
   physics/filling.cpp
   physics/world.cpp
-  physics/disc_setup.cpp)
+  physics/disc_setup.cpp
+  physics/calibration.cpp)
 target_link_libraries(discsim_physics PUBLIC discsim_contact PRIVATE PkgConfig::BULLET)
 
 add_executable(discsim app/main.cpp app/disc_run.cpp)

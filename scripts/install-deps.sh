@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Installs discsim's build and test dependencies from Debian 12 packages (run as root).
+set -euo pipefail
+packages=(
+  cmake g++ make pkg-config
+  libbullet-dev      # broadphase and the kinematic pan body (double build: pkg-config bullet-float64)
+  libeigen3-dev      # vectors and matrices
+  libgtest-dev       # tests
+  libcli11-dev       # command line
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+echo "dependencies installed: ${packages[*]}"
