@@ -8,9 +8,10 @@
 // used for the normal part with S = S_n and for the tangential part with S = S_t.
 // Source: Tsuji, Tanaka & Ishida, Powder Technol. 71 (1992) 239-250 (the sqrt(5/6) factor of the
 // Hertzian model); EDEM's Hertz-Mindlin (no slip) model as restated in the rotating-disc study
-// (KONA 2024, doi 10.14356/kona.2024016) section 2. Known deviation: because the coefficient
-// grows as delta^(1/4) the achieved restitution is not exactly the input at low e (published by
-// tests/contact_model/chung_ooi_test.cpp, test 3).
+// (KONA 2024, doi 10.14356/kona.2024016) section 2.
+// With the damping force added unclipped to the Hertz force (contact_law.h) a normal impact
+// rebounds with the input e at every e (Chung & Ooi test 3 in chung_ooi_test.cpp); clipping the
+// total normal force at zero would raise it (0.054 -> 0.217, 0.5 -> 0.550).
 #pragma once
 
 #include <cmath>
