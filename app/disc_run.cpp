@@ -77,10 +77,17 @@ int runDisc(const RunOptions& o, std::ostream& out) {
   };
   out << "settling with the pan at rest...\n";
   const double settle = settleBed(*world, c, report);
-  out << "settled after " << settle << " s; candidate pairs per bead in the settled bed: "
-      << world->diagnostics().candidatePairsPerBead << " (Verlet list), "
-      << world->diagnostics().cachePairsPerBead << " (Bullet pair cache); max overlap "
-      << 100.0 * world->diagnostics().maxOverlapRatio << " % d\n";
+  {
+    const StepDiagnostics& d = world->diagnostics();
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "settled after %.2f s. Candidate pairs in the settled bed: %.2f per bead in the "
+                  "Verlet list (each pair once; %.1f neighbours per bead), %.2f per bead in Bullet's "
+                  "pair cache (%.1f AABB neighbours per bead); max overlap %.3f %% d\n",
+                  settle, d.candidatePairsPerBead, 2 * d.candidatePairsPerBead, d.cachePairsPerBead,
+                  2 * d.cachePairsPerBead, 100.0 * d.maxOverlapRatio);
+    out << buf;
+  }
   world->disc()->setAngularSpeed(c.spinSpeed);
   out << "spinning at " << o.speedRpm << " rpm for " << o.spinTime << " s...\n";
   const long steps = std::lround(o.spinTime / c.world.timeStep);

@@ -12,6 +12,10 @@
 //   "rolling_friction cdt": w_r = omega_i - omega_j with its normal (twisting) part removed,
 //     tau_i = -mu_R F_n R* w_r/|w_r|,  tau_j = -tau_i,
 //   limited so that one step never reverses w_r (|tau| <= |w_r| / (dt (1/I_i + 1/I_j))).
+//   Known limitation (measured in rolling_test.cpp): the cap ignores the other torques of the
+//   step, so on a slope below the rolling-resistance angle omega settles at the one-step value
+//   omega* = a m g sin(alpha) dt / I (2.0e-3 rad/s at dt 4e-5 s) and the bead creeps at a omega*;
+//   edem (the default) and epsd2 hold it exactly.
 // epsd2 - elastic-plastic spring (Ai et al. 2011, model C, LIGGGHTS "epsd2" form without damping):
 //     M_r <- R(n) M_r - k_r w_r dt,  k_r = S_t R*^2,  |M_r| <= mu_R F_n R*,
 //     tau_i = M_r,  tau_j = -M_r.

@@ -1,0 +1,257 @@
+// The candidate-pair pipeline (Bullet broadphase -> exact distance filter -> Verlet list) never
+// misses a contact, checked against brute force O(N^2), and NeighborList::rebuild carries the
+// contact history of surviving pairs.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "physics/broadphase_bullet.h"
+#include "physics/neighbor_list.h"
+#include "physics/world.h"
+#include "physics_test_util.h"
+
+namespace discsim {
+namespace {
+
+using testutil::kBeadRadius;
+using PairSet = std::set<std::pair<int, int>>;
+
+/// A dense, partly overlapping packing: a face-centred cubic lattice (solid fraction 0.74,
+/// 12 neighbours at distance d) of 2048 sites, every centre jittered by up to +-0.06 d per axis
+/// and radii uniform in [0.9, 1.1] R. Neighbours range from ~20 % d overlap to gaps of ~20 % d;
+/// the second shell (sqrt 2 d) stays beyond r_i + r_j + skin, so at most 6 pairs per bead can be
+/// within the cut-off.
+struct Packing {
+  std::vector<Eigen::Vector3d> position;
+  std::vector<double> radius;
+};
+
+Packing densePacking(std::uint64_t seed) {
+  Packing p;
+  std::mt19937_64 rng(seed);
+  const double d = 2.0 * kBeadRadius, a = std::sqrt(2.0) * d;  // cubic cell of the fcc lattice
+  std::uniform_real_distribution<double> jitter(-0.06 * d, 0.06 * d), size(0.9, 1.1);
+  const Eigen::Vector3d basis[4] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  const int n = 8;  // 8^3 cells x 4 = 2048 beads
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k)
+        for (const auto& b : basis) {
+          p.position.push_back(a * (Eigen::Vector3d(i, j, k) + b) +
+                               Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)));
+          p.radius.push_back(size(rng) * kBeadRadius);
+        }
+  return p;
+}
+
+/// Brute force: all pairs (i < j) closer than r_i + r_j + extra.
+PairSet bruteForcePairs(const std::vector<Eigen::Vector3d>& x, const std::vector<double>& r,
+                        double extra) {
+  PairSet out;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    for (std::size_t j = i + 1; j < x.size(); ++j) {
+      const double cut = r[i] + r[j] + extra;
+      if ((x[i] - x[j]).squaredNorm() < cut * cut)
+        out.emplace(static_cast<int>(i), static_cast<int>(j));
+    }
+  return out;
+}
+
+PairSet listPairs(const NeighborList& list) {
+  PairSet out;
+  for (std::size_t i = 0; i + 1 < list.rowStart.size(); ++i)
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k)
+      out.emplace(static_cast<int>(i), list.partner[k]);
+  return out;
+}
+
+/// How many pairs of `wanted` are missing from `have`.
+std::size_t missing(const PairSet& wanted, const PairSet& have) {
+  std::size_t m = 0;
+  for (const auto& p : wanted) m += have.count(p) ? 0 : 1;
+  return m;
+}
+
+// Bullet alone: with AABBs of half-size r + margin every pair closer than r_i + r_j + 2 margin is
+// reported (the AABBs of such spheres must overlap), pairs come as i < j without self pairs, and
+// retired beads are paired with nothing.
+TEST(Broadphase, BulletReportsEveryPairWithinTwiceTheMargin) {
+  Packing p = densePacking(7);
+  const double margin = 0.25e-3;
+  std::vector<std::uint8_t> lost(p.position.size(), 0);
+  BulletBroadphase bp;
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> discBeads;
+  bp.update(p.position, p.radius, lost, margin, pairs, discBeads);
+  const PairSet wanted = bruteForcePairs(p.position, p.radius, 2.0 * margin);
+  PairSet got;
+  for (const auto& [i, j] : pairs) {
+    ASSERT_LT(i, j);
+    got.emplace(i, j);
+  }
+  std::printf("bullet: %zu beads, %zu pairs reported (%.2f per bead), %zu within r_i+r_j+2m, "
+              "%zu missing, %zu duplicates\n",
+              p.position.size(), pairs.size(), double(pairs.size()) / p.position.size(),
+              wanted.size(), missing(wanted, got), pairs.size() - got.size());
+  EXPECT_EQ(missing(wanted, got), 0u);
+  EXPECT_TRUE(discBeads.empty());
+
+  // Move every bead by up to 2 mm per axis (well past Bullet's 0.5 mm fattening of its tree
+  // leaves, so leaves are re-inserted), retire every tenth bead and update incrementally: still
+  // complete, and nothing paired with a retired bead.
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> move(-2e-3, 2e-3);
+  for (auto& x : p.position) x += Eigen::Vector3d(move(rng), move(rng), move(rng));
+  for (std::size_t i = 0; i < lost.size(); i += 10) lost[i] = 1;  // retire every tenth bead
+  bp.update(p.position, p.radius, lost, margin, pairs, discBeads);
+  got.clear();
+  for (const auto& [i, j] : pairs) {
+    ASSERT_FALSE(lost[i] || lost[j]) << i << " " << j;
+    got.emplace(i, j);
+  }
+  PairSet wantedActive;
+  for (const auto& q : bruteForcePairs(p.position, p.radius, 2.0 * margin))
+    if (!lost[q.first] && !lost[q.second]) wantedActive.insert(q);
+  std::printf("bullet after moving and retiring 10 %%: %zu pairs, %zu wanted, %zu missing\n",
+              pairs.size(), wantedActive.size(), missing(wantedActive, got));
+  EXPECT_EQ(missing(wantedActive, got), 0u);
+}
+
+// The World's Verlet list: after the first step it holds every pair closer than r_i + r_j + skin
+// (so every contact), and while no bead has moved more than skin/2 since the build it still
+// holds every contact, without a rebuild: the forces see all overlapping pairs.
+TEST(Broadphase, VerletListHoldsEveryContactUntilBeadsMoveHalfTheSkin) {
+  const Packing p = densePacking(3);
+  MaterialSet ms = studyMeasuredSet();
+  WorldSettings s;
+  s.gravity.setZero();
+  s.timeStep = 2.0e-5;  // the smallest beads (0.9 R) need dt <= t_c/20 = 3.9e-5 s
+  World w(ms, s);
+  for (std::size_t i = 0; i < p.position.size(); ++i)
+    w.particles().add(p.position[i], p.radius[i], ms.particle.density);
+
+  w.step();  // builds the list at p.position, then moves the beads by < 1 um
+  const PairSet list = listPairs(w.neighbors());
+  const PairSet within = bruteForcePairs(p.position, p.radius, s.skin);
+  const PairSet contacts0 = bruteForcePairs(w.particles().position, w.particles().radius, 0.0);
+  std::size_t raw = w.broadphasePairs().size();
+  std::printf("verlet: %zu beads, %zu contacts (%.2f per bead, max overlap %.1f %% d), list %zu "
+              "pairs (%.2f per bead), Bullet raw %zu (%.2f per bead), brute force within skin %zu\n",
+              p.position.size(), contacts0.size(), double(contacts0.size()) / p.position.size(),
+              100.0 * w.diagnostics().maxOverlapRatio, list.size(),
+              w.diagnostics().candidatePairsPerBead, raw, double(raw) / p.position.size(),
+              within.size());
+  EXPECT_EQ(w.diagnostics().listBuilds, 1);
+  EXPECT_EQ(missing(within, list), 0u);
+  EXPECT_EQ(list.size(), within.size());  // exact filter: nothing beyond the cut-off either
+  EXPECT_EQ(missing(contacts0, list), 0u);
+  EXPECT_EQ(w.diagnostics().contactsPP, static_cast<int>(contacts0.size()));
+  // Sensible sizes: at most the 6 first-shell pairs per bead of fcc, and most of them (the
+  // packing is dense); Bullet's cubes (fattened by 0.5 mm) hold more candidates than the
+  // spheres, but not wildly more (an unscaled 0.05 m fat margin would give hundreds per bead).
+  EXPECT_GT(w.diagnostics().candidatePairsPerBead, 3.0);
+  EXPECT_LE(w.diagnostics().candidatePairsPerBead, 6.0);
+  EXPECT_GE(raw, list.size());
+  EXPECT_LT(double(raw) / double(list.size()), 4.0);
+
+  // Displace every bead from where the list was built by a random vector shorter than
+  // 0.49 skin / 2 (including what the first step moved them), then step: no rebuild may happen
+  // and every overlapping pair must be evaluated.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double maxMove = 0.49 * 0.5 * s.skin;
+  for (int round = 0; round < 3; ++round) {
+    for (std::size_t i = 0; i < p.position.size(); ++i) {
+      Eigen::Vector3d dir;
+      do dir = Eigen::Vector3d(u(rng), u(rng), u(rng)); while (dir.squaredNorm() > 1.0);
+      w.particles().position[i] = p.position[i] + maxMove * dir;
+      w.particles().velocity[i].setZero();
+    }
+    w.step();
+    const PairSet contacts = bruteForcePairs(w.particles().position, w.particles().radius, 0.0);
+    double maxDisp = 0.0;
+    for (std::size_t i = 0; i < p.position.size(); ++i)
+      maxDisp = std::max(maxDisp, (w.particles().position[i] - p.position[i]).norm());
+    std::printf("verlet round %d: max displacement %.1f um (skin/2 = %.0f um), contacts %zu, "
+                "evaluated %d, missing from list %zu, list builds %ld\n",
+                round, 1e6 * maxDisp, 0.5e6 * s.skin, contacts.size(), w.diagnostics().contactsPP,
+                missing(contacts, listPairs(w.neighbors())), w.diagnostics().listBuilds);
+    ASSERT_LT(maxDisp, 0.5 * s.skin);
+    EXPECT_EQ(w.diagnostics().listBuilds, 1);
+    EXPECT_EQ(missing(contacts, listPairs(w.neighbors())), 0u);
+    EXPECT_EQ(w.diagnostics().contactsPP, static_cast<int>(contacts.size()));
+  }
+
+  // One bead past skin/2 forces a rebuild; the new list is again complete.
+  w.particles().position[100] = p.position[100] + Eigen::Vector3d(0.6 * s.skin, 0, 0);
+  w.step();
+  EXPECT_EQ(w.diagnostics().listBuilds, 2);
+  const PairSet rebuilt = listPairs(w.neighbors());
+  EXPECT_EQ(missing(bruteForcePairs(w.particles().position, w.particles().radius, 0.0), rebuilt), 0u);
+}
+
+// NeighborList::rebuild keeps the history (and the touching flag) of pairs in both lists, starts
+// new pairs from zero, drops vanished ones and writes sorted, duplicate-free CSR rows.
+TEST(NeighborList, RebuildCarriesHistoryOfSurvivingPairsOnly) {
+  NeighborList list;
+  list.rebuild(5, {{0, 1}, {0, 3}, {1, 2}, {2, 4}, {3, 4}});
+  ASSERT_EQ(list.pairCount(), 5u);
+  auto find = [&](int i, int j) -> int {
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k)
+      if (list.partner[k] == j) return k;
+    return -1;
+  };
+  // Give every pair a distinctive history.
+  for (int i = 0; i < 5; ++i)
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+      const int j = list.partner[k];
+      list.history[k].shear = Eigen::Vector3d(i, j, 1.0);
+      list.history[k].rollingTorque = Eigen::Vector3d(-i, -j, 2.0);
+      list.touching[k] = 1;
+    }
+  // New list: (0,3), (1,2), (3,4) survive; (0,1), (2,4) vanish; (0,2), (1,4), (5,6) are new (the
+  // particle count grows to 7); unsorted with a duplicate.
+  list.rebuild(7, {{3, 4}, {0, 2}, {1, 4}, {0, 3}, {5, 6}, {1, 2}, {0, 3}});
+  ASSERT_EQ(list.rowStart.size(), 8u);
+  ASSERT_EQ(list.pairCount(), 6u);
+  ASSERT_EQ(list.history.size(), 6u);
+  ASSERT_EQ(list.touching.size(), 6u);
+  for (int i = 0; i < 7; ++i)
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+      EXPECT_GT(list.partner[k], i);
+      if (k > list.rowStart[i]) {
+        EXPECT_LT(list.partner[k - 1], list.partner[k]);
+      }
+    }
+  for (auto [i, j] : {std::pair{0, 3}, {1, 2}, {3, 4}}) {
+    const int k = find(i, j);
+    ASSERT_GE(k, 0) << i << "," << j;
+    EXPECT_EQ(list.history[k].shear, Eigen::Vector3d(i, j, 1.0)) << i << "," << j;
+    EXPECT_EQ(list.history[k].rollingTorque, Eigen::Vector3d(-i, -j, 2.0)) << i << "," << j;
+    EXPECT_EQ(list.touching[k], 1) << i << "," << j;
+  }
+  for (auto [i, j] : {std::pair{0, 2}, {1, 4}, {5, 6}}) {
+    const int k = find(i, j);
+    ASSERT_GE(k, 0) << i << "," << j;
+    EXPECT_EQ(list.history[k].shear, Eigen::Vector3d::Zero()) << i << "," << j;
+    EXPECT_EQ(list.history[k].rollingTorque, Eigen::Vector3d::Zero()) << i << "," << j;
+    EXPECT_EQ(list.touching[k], 0) << i << "," << j;
+  }
+  EXPECT_EQ(find(0, 1), -1);
+  EXPECT_EQ(find(2, 4), -1);
+
+  // A pair that vanishes and comes back later starts fresh.
+  list.rebuild(7, {{0, 3}});
+  list.rebuild(7, {{0, 3}, {3, 4}});
+  EXPECT_EQ(list.history[find(0, 3)].shear, Eigen::Vector3d(0, 3, 1.0));
+  EXPECT_EQ(list.history[find(3, 4)].shear, Eigen::Vector3d::Zero());
+}
+
+}  // namespace
+}  // namespace discsim
