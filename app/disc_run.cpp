@@ -13,7 +13,8 @@
 namespace discsim {
 
 namespace {
-void requireRange(double value, double lo, double hi, bool loOpen, const char* name, const char* unit) {
+void requireRange(double value, double lo, double hi, bool loOpen, const char* name,
+                  const char* unit) {
   const bool okLo = loOpen ? value > lo : value >= lo;
   if (!(okLo && value <= hi)) {
     char buf[200];
@@ -32,7 +33,8 @@ std::string line(const World& w, double wallSeconds, long stepsDone) {
                 "maxF=%7.3f N  lost=%d  nan=%d  pairs/bead=%5.2f  %.2f M p-steps/s",
                 d.time, d.kineticEnergy, d.potentialEnergy, d.contactsPP / n, d.contactsPW,
                 100.0 * d.maxOverlapRatio, d.maxForcePP, d.beadsLost, d.nonFinite,
-                d.candidatePairsPerBead, wallSeconds > 0 ? 1e-6 * n * stepsDone / wallSeconds : 0.0);
+                d.candidatePairsPerBead,
+                wallSeconds > 0 ? 1e-6 * n * stepsDone / wallSeconds : 0.0);
   return buf;
 }
 }  // namespace
@@ -80,12 +82,13 @@ int runDisc(const RunOptions& o, std::ostream& out) {
   {
     const StepDiagnostics& d = world->diagnostics();
     char buf[400];
-    std::snprintf(buf, sizeof buf,
-                  "settled after %.2f s. Candidate pairs in the settled bed: %.2f per bead in the "
-                  "Verlet list (each pair once; %.1f neighbours per bead), %.2f per bead in Bullet's "
-                  "pair cache (%.1f AABB neighbours per bead); max overlap %.3f %% d\n",
-                  settle, d.candidatePairsPerBead, 2 * d.candidatePairsPerBead, d.cachePairsPerBead,
-                  2 * d.cachePairsPerBead, 100.0 * d.maxOverlapRatio);
+    std::snprintf(
+        buf, sizeof buf,
+        "settled after %.2f s. Candidate pairs in the settled bed: %.2f per bead in the "
+        "Verlet list (each pair once; %.1f neighbours per bead), %.2f per bead in Bullet's "
+        "pair cache (%.1f AABB neighbours per bead); max overlap %.3f %% d\n",
+        settle, d.candidatePairsPerBead, 2 * d.candidatePairsPerBead, d.cachePairsPerBead,
+        2 * d.cachePairsPerBead, 100.0 * d.maxOverlapRatio);
     out << buf;
   }
   world->disc()->setAngularSpeed(c.spinSpeed);
@@ -100,13 +103,14 @@ int runDisc(const RunOptions& o, std::ostream& out) {
   const StepDiagnostics& d = world->diagnostics();
   const double total = d.broadphaseSeconds + d.forceSeconds + d.integrationSeconds;
   char buf[400];
-  std::snprintf(buf, sizeof buf,
-                "done: %ld steps, wall %.1f s; time split broadphase %.0f%%, forces %.0f%%, "
-                "integration %.0f%%; %ld list builds (every %.1f steps); max overlap ever %.3f %% d\n",
-                d.step, elapsed(), 100 * d.broadphaseSeconds / total, 100 * d.forceSeconds / total,
-                100 * d.integrationSeconds / total, d.listBuilds,
-                static_cast<double>(d.step) / static_cast<double>(std::max(1L, d.listBuilds)),
-                100.0 * d.maxOverlapRatioEver);
+  std::snprintf(
+      buf, sizeof buf,
+      "done: %ld steps, wall %.1f s; time split broadphase %.0f%%, forces %.0f%%, "
+      "integration %.0f%%; %ld list builds (every %.1f steps); max overlap ever %.3f %% d\n",
+      d.step, elapsed(), 100 * d.broadphaseSeconds / total, 100 * d.forceSeconds / total,
+      100 * d.integrationSeconds / total, d.listBuilds,
+      static_cast<double>(d.step) / static_cast<double>(std::max(1L, d.listBuilds)),
+      100.0 * d.maxOverlapRatioEver);
   out << buf;
   return (d.nonFinite == 0 && d.beadsLost == 0) ? 0 : 1;
 }

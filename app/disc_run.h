@@ -11,13 +11,13 @@
 namespace discsim {
 
 struct RunOptions {
-  double fillPercent = 5.0;       ///< FD (unit: % of the pan volume)
-  double inclinationDeg = 50.0;   ///< AI (unit: degrees)
-  double speedRpm = 20.0;         ///< RS (unit: rpm)
-  double spinTime = 2.0;          ///< simulated time with the pan spinning (unit: s)
-  double timeStep = 4.0e-5;       ///< dt (unit: s)
-  double solidFraction = 0.60;    ///< bulk solid fraction phi
-  double reportEvery = 0.25;      ///< diagnostics interval (unit: s of simulated time)
+  double fillPercent = 5.0;      ///< FD (unit: % of the pan volume)
+  double inclinationDeg = 50.0;  ///< AI (unit: degrees)
+  double speedRpm = 20.0;        ///< RS (unit: rpm)
+  double spinTime = 2.0;         ///< simulated time with the pan spinning (unit: s)
+  double timeStep = 4.0e-5;      ///< dt (unit: s)
+  double solidFraction = 0.60;   ///< bulk solid fraction phi
+  double reportEvery = 0.25;     ///< diagnostics interval (unit: s of simulated time)
   std::string rollingModel = "edem";
   bool forceTimeStep = false;
   unsigned seed = 1;

@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
       const long steps = std::lround(measure / dt);
       const auto t0 = std::chrono::steady_clock::now();
       for (long s = 0; s < steps; ++s) world->step();
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const discsim::StepDiagnostics& d = world->diagnostics();
       const double bp = d.broadphaseSeconds - before.broadphaseSeconds;
       const double fo = d.forceSeconds - before.forceSeconds;
@@ -54,11 +55,12 @@ int main(int argc, char** argv) {
       const double staged = bp + fo + in;
       const long builds = d.listBuilds - before.listBuilds;
       const double n = static_cast<double>(world->particles().size());
-      std::printf("%6.2f %6.0f %8.3f %10.2f %9.1f %8.1f %8.1f %8.1f %10.1f %10.3f %10.2f %9.2f\n", fd, n,
-                  skin * 1e3, 1e-6 * n * steps / wall, 1e6 * wall / steps, 100 * bp / staged,
+      std::printf("%6.2f %6.0f %8.3f %10.2f %9.1f %8.1f %8.1f %8.1f %10.1f %10.3f %10.2f %9.2f\n",
+                  fd, n, skin * 1e3, 1e-6 * n * steps / wall, 1e6 * wall / steps, 100 * bp / staged,
                   100 * fo / staged, 100 * in / staged,
                   builds > 0 ? static_cast<double>(steps) / builds : 0.0,
-                  builds > 0 ? 1e3 * bp / builds : 0.0, d.candidatePairsPerBead, d.cachePairsPerBead);
+                  builds > 0 ? 1e3 * bp / builds : 0.0, d.candidatePairsPerBead,
+                  d.cachePairsPerBead);
       std::fflush(stdout);
     }
   }

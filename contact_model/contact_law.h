@@ -4,7 +4,8 @@
 //
 //   F_i  = [F_n - c_n (v_rel . n)] n + F_t              (hertz_normal.h, viscous_damping.h,
 //                                                        mindlin_tangential.h)
-//   tau_i = -a_i n x F_t + rolling torque,  tau_j = -a_j n x F_t - rolling torque   (rolling_friction.h)
+//   tau_i = -a_i n x F_t + rolling torque,  tau_j = -a_j n x F_t - rolling torque
+//   (rolling_friction.h)
 //
 // with n the unit normal pointing from j (or the wall) to i, a_i, a_j the distances from the
 // centres to the contact point and v_rel the velocity of i's surface relative to j's at the
@@ -12,9 +13,9 @@
 // near the end of a damped rebound it may pull briefly (as in EDEM and LIGGGHTS' default). This
 // matters: clipping it at zero raises the restitution a 50 mm drop test achieves for e = 0.69
 // from 0.688 to 0.710 (+2.9 %). The Coulomb limit uses the total normal force where it pushes
-// (mu_s max(F, 0), as LIGGGHTS' tangential history model), rolling friction the elastic Hertz force.
-// The rolling model is a template parameter, chosen once per run (see registry.h), so the pair
-// loop has no per-contact switch.
+// (mu_s max(F, 0), as LIGGGHTS' tangential history model), rolling friction the elastic Hertz
+// force. The rolling model is a template parameter, chosen once per run (see registry.h), so the
+// pair loop has no per-contact switch.
 #pragma once
 
 #include <Eigen/Core>
@@ -111,15 +112,14 @@ inline ContactOutput evaluateContact(const PairParams& p, const ContactGeometry&
     out.edemBudgetJ = rolling::edemTorqueMagnitude(p.rollingFriction, hn.force, g.armJ);
   } else if constexpr (kRolling == rolling::Model::Cdt) {
     const Eigen::Vector3d wr = rolling::relativeRolling(k.omegaI, k.omegaJ, n);
-    const Eigen::Vector3d tr = rolling::cdtTorque(p.rollingFriction, hn.force, g.effectiveRadius,
-                                                  wr, k.invInertiaSum, dt);
+    const Eigen::Vector3d tr =
+        rolling::cdtTorque(p.rollingFriction, hn.force, g.effectiveRadius, wr, k.invInertiaSum, dt);
     out.torqueI += tr;
     out.torqueJ -= tr;
   } else {
     const Eigen::Vector3d wr = rolling::relativeRolling(k.omegaI, k.omegaJ, n);
-    const Eigen::Vector3d tr = rolling::epsd2Torque(p.rollingFriction, hn.force,
-                                                    g.effectiveRadius, st, wr, n, dt,
-                                                    h.rollingTorque);
+    const Eigen::Vector3d tr = rolling::epsd2Torque(p.rollingFriction, hn.force, g.effectiveRadius,
+                                                    st, wr, n, dt, h.rollingTorque);
     out.torqueI += tr;
     out.torqueJ -= tr;
   }

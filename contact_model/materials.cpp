@@ -15,8 +15,7 @@ MaterialSet studyMeasuredSet() { return MaterialSet{}; }
 namespace {
 void checkMaterial(const Material& m, const std::string& key) {
   if (!(m.density > 0.0)) throw std::invalid_argument(key + ".density must be > 0 kg/m^3");
-  if (!(m.shearModulus > 0.0))
-    throw std::invalid_argument(key + ".shear_modulus must be > 0 Pa");
+  if (!(m.shearModulus > 0.0)) throw std::invalid_argument(key + ".shear_modulus must be > 0 Pa");
   if (!(m.poissonRatio > -1.0 && m.poissonRatio < 0.5))
     throw std::invalid_argument(key + ".poisson must be in (-1, 0.5)");
 }

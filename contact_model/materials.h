@@ -16,9 +16,9 @@ namespace discsim {
 /// Isotropic elastic solid.
 struct Material {
   std::string name;
-  double density = 2455.0;       ///< mass density (unit: kg/m^3)
-  double shearModulus = 1.0e6;   ///< G (unit: Pa); +inf for a rigid body
-  double poissonRatio = 0.22;    ///< nu (dimensionless)
+  double density = 2455.0;      ///< mass density (unit: kg/m^3)
+  double shearModulus = 1.0e6;  ///< G (unit: Pa); +inf for a rigid body
+  double poissonRatio = 0.22;   ///< nu (dimensionless)
 
   /// E = 2 G (1 + nu) (unit: Pa).
   double youngsModulus() const { return 2.0 * shearModulus * (1.0 + poissonRatio); }
@@ -41,9 +41,9 @@ Material stainlessSteel();
 
 /// Interaction parameters of one pair of surfaces.
 struct InteractionParams {
-  double restitution = 0.9;       ///< coefficient of restitution e, (0, 1]
-  double staticFriction = 0.62;   ///< Coulomb friction coefficient mu_s, >= 0
-  double rollingFriction = 0.014; ///< rolling friction coefficient mu_R, >= 0
+  double restitution = 0.9;        ///< coefficient of restitution e, (0, 1]
+  double staticFriction = 0.62;    ///< Coulomb friction coefficient mu_s, >= 0
+  double rollingFriction = 0.014;  ///< rolling friction coefficient mu_R, >= 0
 };
 
 /// Particle material, wall material and the two interaction sets (pp and pw).

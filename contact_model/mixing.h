@@ -31,7 +31,9 @@ inline double effectiveRadiusInConcaveCylinder(double sphereRadius, double cylin
 }
 
 /// Equivalent mass from inverse masses (unit: kg); an inverse mass of 0 is a fixed body.
-inline double effectiveMass(double invMassI, double invMassJ) { return 1.0 / (invMassI + invMassJ); }
+inline double effectiveMass(double invMassI, double invMassJ) {
+  return 1.0 / (invMassI + invMassJ);
+}
 
 /// Equivalent Young's modulus E* (unit: Pa).
 inline double effectiveYoungs(double youngsI, double poissonI, double youngsJ, double poissonJ) {

@@ -67,7 +67,8 @@ inline Eigen::Vector3d cdtTorque(double mu, double normalForce, double effective
 
 /// epsd2: advances the spring torque M_r (history, N m) and returns the torque on i.
 inline Eigen::Vector3d epsd2Torque(double mu, double normalForce, double effectiveRadius,
-                                   double tangentialStiffness, const Eigen::Vector3d& rollingVelocity,
+                                   double tangentialStiffness,
+                                   const Eigen::Vector3d& rollingVelocity,
                                    const Eigen::Vector3d& normal, double dt,
                                    Eigen::Vector3d& springTorque) {
   springTorque -= springTorque.dot(normal) * normal;

@@ -39,7 +39,8 @@ struct BulletBroadphase::Impl {
     object->setCollisionShape(&unitSphere);
     object->setUserIndex(index);
     object->setActivationState(DISABLE_DEACTIVATION);
-    object->setCollisionFlags(object->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
+    object->setCollisionFlags(object->getCollisionFlags() |
+                              btCollisionObject::CF_NO_CONTACT_RESPONSE);
     world.addCollisionObject(object.get());
     beads.push_back(std::move(object));
   }

@@ -26,8 +26,8 @@ namespace discsim {
 struct DiscSpec;
 
 struct BroadphaseStats {
-  long updates = 0;             ///< pair-cache refreshes so far
-  std::size_t cachePairs = 0;   ///< bead-bead pairs in Bullet's cache at the last update
+  long updates = 0;            ///< pair-cache refreshes so far
+  std::size_t cachePairs = 0;  ///< bead-bead pairs in Bullet's cache at the last update
 };
 
 class BulletBroadphase {

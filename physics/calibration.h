@@ -20,16 +20,16 @@
 namespace discsim {
 
 struct CalibrationSettings {
-  double timeStep = 4.0e-5;               ///< (unit: s)
+  double timeStep = 4.0e-5;  ///< (unit: s)
   rolling::Model rollingModel = rolling::Model::Edem;
-  double beadRadius = 3.175e-3;           ///< (unit: m)
-  bool particleParticle = false;          ///< pp (glass counterpart) instead of pw (wall plate)
+  double beadRadius = 3.175e-3;   ///< (unit: m)
+  bool particleParticle = false;  ///< pp (glass counterpart) instead of pw (wall plate)
 };
 
 struct DropResult {
-  double impactSpeed = 0.0;    ///< V0 (unit: m/s)
-  double reboundSpeed = 0.0;   ///< V1 (unit: m/s)
-  double restitution = 0.0;    ///< V1 / V0
+  double impactSpeed = 0.0;   ///< V0 (unit: m/s)
+  double reboundSpeed = 0.0;  ///< V1 (unit: m/s)
+  double restitution = 0.0;   ///< V1 / V0
 };
 /// Drop from `height` (m, gap between the bead and the target).
 DropResult dropTest(const MaterialSet& materials, const CalibrationSettings& settings,

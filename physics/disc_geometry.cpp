@@ -34,7 +34,9 @@ Eigen::Matrix3d DiscGeometry::bodyRotation() const {
 
 bool DiscGeometry::contains(const Eigen::Vector3d& x) const {
   const Eigen::Vector3d l = toPan(x);
-  return l.z() >= 0.0 && l.z() <= spec_.depth && l.x() * l.x() + l.y() * l.y() <= spec_.radius * spec_.radius;
+  const double outer = spec_.radius + 2.0 * spec_.lipRadius;
+  return l.z() >= 0.0 && l.z() <= spec_.depth + 2.0 * spec_.radius &&
+         l.x() * l.x() + l.y() * l.y() <= outer * outer;
 }
 
 int DiscGeometry::contacts(const Eigen::Vector3d& x, double r,

@@ -17,11 +17,11 @@
 namespace discsim {
 
 struct DiscSpec {
-  double radius = 0.175;       ///< inner radius R of the pan (unit: m)
-  double depth = 0.20;         ///< rim length L, base to lip (unit: m)
-  double lipRadius = 1.0e-3;   ///< radius of the rounded lip, half the rim thickness (unit: m)
+  double radius = 0.175;      ///< inner radius R of the pan (unit: m)
+  double depth = 0.20;        ///< rim length L, base to lip (unit: m)
+  double lipRadius = 1.0e-3;  ///< radius of the rounded lip, half the rim thickness (unit: m)
   double inclination = 0.8726646259971648;  ///< theta, base plane to horizontal (unit: rad)
-  double angularSpeed = 0.0;   ///< Omega about the pan axis (unit: rad/s)
+  double angularSpeed = 0.0;                ///< Omega about the pan axis (unit: rad/s)
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< centre of the base (unit: m)
 };
 
@@ -29,11 +29,11 @@ enum class DiscFeature : int { Base = 0, Rim = 1, Lip = 2 };
 inline constexpr int kDiscFeatureCount = 3;
 
 struct WallContact {
-  int feature;              ///< DiscFeature (or plane index for planes)
-  Eigen::Vector3d normal;   ///< unit, from the wall to the bead centre
-  double overlap;           ///< delta (unit: m), > 0
-  double effectiveRadius;   ///< R* of the bead against this surface (unit: m)
-  Eigen::Vector3d point;    ///< contact point, halfway through the overlap (unit: m)
+  int feature;             ///< DiscFeature (or plane index for planes)
+  Eigen::Vector3d normal;  ///< unit, from the wall to the bead centre
+  double overlap;          ///< delta (unit: m), > 0
+  double effectiveRadius;  ///< R* of the bead against this surface (unit: m)
+  Eigen::Vector3d point;   ///< contact point, halfway through the overlap (unit: m)
 };
 
 /// Pose and surface queries of the pan at one instant.
@@ -66,8 +66,11 @@ class DiscGeometry {
   Eigen::Matrix3d bodyRotation() const;
 
   /// All contacts of a sphere (centre x, radius r) with the pan; returns how many were written.
-  int contacts(const Eigen::Vector3d& x, double r, std::array<WallContact, kDiscFeatureCount>& out) const;
-  /// True when the centre is inside the pan's inner volume (0 <= z <= L, rho <= R).
+  int contacts(const Eigen::Vector3d& x, double r,
+               std::array<WallContact, kDiscFeatureCount>& out) const;
+  /// False once a bead has left the pan for good: centre below the base (z < 0), outside the
+  /// rim's outer face (rho > R + 2 a, i.e. over the lip) or a pan diameter above the lip
+  /// (z > L + 2R). A bead flying above the lip inside the rim can still fall back and use the lip.
   bool contains(const Eigen::Vector3d& x) const;
 
  private:

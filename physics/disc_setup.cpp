@@ -19,7 +19,8 @@ std::unique_ptr<World> makeDiscWorld(const DiscCase& c) {
   return world;
 }
 
-double settleBed(World& world, const DiscCase& c, const std::function<void(const World&)>& progress) {
+double settleBed(World& world, const DiscCase& c,
+                 const std::function<void(const World&)>& progress) {
   world.disc()->setAngularSpeed(0.0);
   const double window = 0.05;
   const long stepsPerWindow = std::max(1L, std::lround(window / c.world.timeStep));

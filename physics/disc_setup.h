@@ -12,17 +12,17 @@
 namespace discsim {
 
 struct DiscCase {
-  DiscSpec disc;                        ///< pan geometry, inclination (rad)
-  double fillFraction = 0.05;           ///< FD as a fraction of the pan volume (0.05 = 5 %)
-  double solidFraction = 0.60;          ///< bulk solid fraction phi of the bed
-  double beadDiameter = 6.35e-3;        ///< (unit: m)
-  double spinSpeed = 2.0943951023931953;///< Omega after settling (unit: rad/s); 20 rpm
+  DiscSpec disc;                          ///< pan geometry, inclination (rad)
+  double fillFraction = 0.05;             ///< FD as a fraction of the pan volume (0.05 = 5 %)
+  double solidFraction = 0.60;            ///< bulk solid fraction phi of the bed
+  double beadDiameter = 6.35e-3;          ///< (unit: m)
+  double spinSpeed = 2.0943951023931953;  ///< Omega after settling (unit: rad/s); 20 rpm
   MaterialSet materials = studyMeasuredSet();
-  WorldSettings world;                  ///< dt, gravity, skin, rolling model
-  double insertionGap = 0.10;           ///< lattice spacing d (1 + gap) at insertion
-  std::uint64_t seed = 1;               ///< insertion jitter
-  double maxSettleTime = 2.0;           ///< cap on the settling phase (unit: s)
-  double settledKineticPerBead = 1.0e-8;///< settled when KE / N below this (unit: J)
+  WorldSettings world;                    ///< dt, gravity, skin, rolling model
+  double insertionGap = 0.10;             ///< lattice spacing d (1 + gap) at insertion
+  std::uint64_t seed = 1;                 ///< insertion jitter
+  double maxSettleTime = 2.0;             ///< cap on the settling phase (unit: s)
+  double settledKineticPerBead = 1.0e-8;  ///< settled when KE / N below this (unit: J)
 };
 
 /// A world holding the pan and N = beadsForFillDegree(...) beads placed without overlap.

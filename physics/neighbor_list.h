@@ -16,10 +16,10 @@
 namespace discsim {
 
 struct NeighborList {
-  std::vector<int> rowStart;               ///< CSR offsets                 (N+1)
-  std::vector<int> partner;                ///< j of each pair, j > i       (P)
-  std::vector<ContactHistory> history;     ///< per pair                    (P)
-  std::vector<std::uint8_t> touching;      ///< in contact at the last step (P)
+  std::vector<int> rowStart;            ///< CSR offsets                 (N+1)
+  std::vector<int> partner;             ///< j of each pair, j > i       (P)
+  std::vector<ContactHistory> history;  ///< per pair                    (P)
+  std::vector<std::uint8_t> touching;   ///< in contact at the last step (P)
 
   std::size_t pairCount() const { return partner.size(); }
 

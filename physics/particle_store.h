@@ -31,7 +31,8 @@ struct ParticleStore {
                   const Eigen::Vector3d& v = Eigen::Vector3d::Zero());
   /// Makes particle i immovable (infinite mass and inertia), e.g. the fixed bead of a drop test.
   void fix(std::size_t i);
-  /// Blocks the rotation of particle i (infinite inertia), e.g. the sliding block of an incline test.
+  /// Blocks the rotation of particle i (infinite inertia), e.g. the sliding block of an incline
+  /// test.
   void lockRotation(std::size_t i);
 };
 

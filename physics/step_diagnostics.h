@@ -7,25 +7,25 @@
 namespace discsim {
 
 struct StepDiagnostics {
-  long step = 0;                   ///< steps taken
-  double time = 0.0;               ///< simulated time (unit: s)
+  long step = 0;      ///< steps taken
+  double time = 0.0;  ///< simulated time (unit: s)
   // Health.
-  double maxOverlapRatio = 0.0;    ///< largest overlap / diameter this step (pp and pw)
-  double maxOverlapRatioEver = 0.0;///< largest since the start
-  int beadsLost = 0;               ///< beads that left the pan (retired), total
-  int nonFinite = 0;               ///< beads whose state became NaN or infinite, total
+  double maxOverlapRatio = 0.0;      ///< largest overlap / diameter this step (pp and pw)
+  double maxOverlapRatioEver = 0.0;  ///< largest since the start
+  int beadsLost = 0;                 ///< beads that left the pan (retired), total
+  int nonFinite = 0;                 ///< beads whose state became NaN or infinite, total
   // Energy (unit: J).
-  double kineticEnergy = 0.0;      ///< translational + rotational
-  double potentialEnergy = 0.0;    ///< gravitational, -sum m g . x
-  double elasticEnergy = 0.0;      ///< Hertz + tangential springs (only if tracked)
+  double kineticEnergy = 0.0;    ///< translational + rotational
+  double potentialEnergy = 0.0;  ///< gravitational, -sum m g . x
+  double elasticEnergy = 0.0;    ///< Hertz + tangential springs (only if tracked)
   // Contacts this step.
-  int contactsPP = 0;              ///< particle-particle contacts
-  int contactsPW = 0;              ///< particle-wall contacts
-  double maxForcePP = 0.0;         ///< largest pp contact force magnitude (unit: N)
+  int contactsPP = 0;       ///< particle-particle contacts
+  int contactsPW = 0;       ///< particle-wall contacts
+  double maxForcePP = 0.0;  ///< largest pp contact force magnitude (unit: N)
   Eigen::Vector3d maxForcePPPoint = Eigen::Vector3d::Zero();  ///< its contact point (unit: m)
-  double maxForcePW = 0.0;         ///< largest pw contact force magnitude (unit: N)
+  double maxForcePW = 0.0;  ///< largest pw contact force magnitude (unit: N)
   // Neighbour list.
-  long listBuilds = 0;             ///< Verlet list rebuilds
+  long listBuilds = 0;                 ///< Verlet list rebuilds
   double candidatePairsPerBead = 0.0;  ///< pairs in the Verlet list / beads
   double cachePairsPerBead = 0.0;      ///< bead pairs in Bullet's pair cache / beads
   // Wall-clock time per stage (unit: s, cumulative).

@@ -17,9 +17,9 @@ double rayleighTime(const Material& m, double radius) {
 
 double hertzMaxOverlap(double effectiveYoungs, double effectiveRadius, double effectiveMass,
                        double speed) {
-  return std::pow(15.0 * effectiveMass * speed * speed /
-                      (16.0 * effectiveYoungs * std::sqrt(effectiveRadius)),
-                  0.4);
+  return std::pow(
+      15.0 * effectiveMass * speed * speed / (16.0 * effectiveYoungs * std::sqrt(effectiveRadius)),
+      0.4);
 }
 
 double hertzContactTime(double effectiveYoungs, double effectiveRadius, double effectiveMass,
@@ -34,8 +34,8 @@ TimeStepCheck checkTimeStep(const MaterialSet& ms, double radius, double impactS
   c.rayleighLimit = 0.2 * rayleighTime(ms.particle, radius);
   const Material& p = ms.particle;
   const double mass = p.density * (4.0 / 3.0) * std::numbers::pi * radius * radius * radius;
-  const double ePP = mixing::effectiveYoungs(p.youngsModulus(), p.poissonRatio, p.youngsModulus(),
-                                             p.poissonRatio);
+  const double ePP =
+      mixing::effectiveYoungs(p.youngsModulus(), p.poissonRatio, p.youngsModulus(), p.poissonRatio);
   const double ePW = mixing::effectiveYoungs(p.youngsModulus(), p.poissonRatio,
                                              ms.wall.youngsModulus(), ms.wall.poissonRatio);
   const double tPP = hertzContactTime(ePP, 0.5 * radius, 0.5 * mass, impactSpeed);

@@ -20,12 +20,12 @@ double hertzMaxOverlap(double effectiveYoungs, double effectiveRadius, double ef
                        double speed);
 
 struct TimeStepCheck {
-  double timeStep = 0.0;          ///< dt (unit: s)
-  double rayleighLimit = 0.0;     ///< 0.2 T_R (unit: s)
-  double contactTime = 0.0;       ///< shortest Hertz contact time at the impact speed (unit: s)
-  double contactLimit = 0.0;      ///< t_c / 20 (unit: s)
+  double timeStep = 0.0;       ///< dt (unit: s)
+  double rayleighLimit = 0.0;  ///< 0.2 T_R (unit: s)
+  double contactTime = 0.0;    ///< shortest Hertz contact time at the impact speed (unit: s)
+  double contactLimit = 0.0;   ///< t_c / 20 (unit: s)
   bool ok = true;
-  std::string message;            ///< human-readable summary
+  std::string message;  ///< human-readable summary
 };
 
 /// Checks dt against 20 % of the Rayleigh time and against 1/20 of the shortest Hertz contact

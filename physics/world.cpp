@@ -18,7 +18,8 @@ double secondsSince(Clock::time_point t0) {
 }  // namespace
 
 World::World(const MaterialSet& materials, const WorldSettings& settings)
-    : materials_(materials), settings_(settings),
+    : materials_(materials),
+      settings_(settings),
       broadphase_(std::make_unique<BulletBroadphase>(settings.broadphaseScale)) {
   validate(materials_);
   if (!(settings_.timeStep > 0.0)) throw std::invalid_argument("time step must be > 0 s");
@@ -27,9 +28,15 @@ World::World(const MaterialSet& materials, const WorldSettings& settings)
   pw_ = makePairParams(materials_.particle, materials_.wall, materials_.particleWall);
   pPlate_ = pp_;
   switch (settings_.rollingModel) {
-    case rolling::Model::Edem: computeForcesFn_ = &World::computeForces<rolling::Model::Edem>; break;
-    case rolling::Model::Cdt: computeForcesFn_ = &World::computeForces<rolling::Model::Cdt>; break;
-    case rolling::Model::Epsd2: computeForcesFn_ = &World::computeForces<rolling::Model::Epsd2>; break;
+    case rolling::Model::Edem:
+      computeForcesFn_ = &World::computeForces<rolling::Model::Edem>;
+      break;
+    case rolling::Model::Cdt:
+      computeForcesFn_ = &World::computeForces<rolling::Model::Cdt>;
+      break;
+    case rolling::Model::Epsd2:
+      computeForcesFn_ = &World::computeForces<rolling::Model::Epsd2>;
+      break;
   }
 }
 
@@ -85,7 +92,8 @@ void World::updateNeighbors() {
   filteredPairs_.clear();
   for (const auto& [i, j] : rawPairs_) {
     const double cut = p.radius[i] + p.radius[j] + settings_.skin;
-    if ((p.position[i] - p.position[j]).squaredNorm() < cut * cut) filteredPairs_.emplace_back(i, j);
+    if ((p.position[i] - p.position[j]).squaredNorm() < cut * cut)
+      filteredPairs_.emplace_back(i, j);
   }
   neighbors_.rebuild(p.size(), filteredPairs_);
   std::sort(discBeads_.begin(), discBeads_.end());
@@ -145,7 +153,8 @@ void World::integrateFirstHalf() {
     }
     if (p.invInertia[i] > 0.0) {
       p.angularVelocity[i] += (half * p.invInertia[i]) * p.torque[i];
-      if (edem) rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i], p.invInertia[i], half);
+      if (edem)
+        rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i], p.invInertia[i], half);
     }
   }
   maxDisplacement2_ = maxD2;
@@ -162,7 +171,8 @@ void World::integrateSecondHalf() {
     if (p.invMass[i] > 0.0) p.velocity[i] += (half * p.invMass[i]) * p.force[i];
     if (p.invInertia[i] > 0.0) {
       p.angularVelocity[i] += (half * p.invInertia[i]) * p.torque[i];
-      if (edem) rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i], p.invInertia[i], half);
+      if (edem)
+        rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i], p.invInertia[i], half);
     }
     if (!p.position[i].allFinite() || !p.velocity[i].allFinite() ||
         !p.angularVelocity[i].allFinite()) {
@@ -210,7 +220,8 @@ void World::wallContact(std::size_t i, const WallContact& c, const PairParams& p
   diag_.maxOverlapRatio = std::max(diag_.maxOverlapRatio, 0.5 * c.overlap / r);
   diag_.maxForcePW = std::max(diag_.maxForcePW, out.force.norm());
   if (settings_.trackElasticEnergy) {
-    const hertz::NormalResult hn = hertz::normal(params.effectiveYoungs, c.effectiveRadius, c.overlap);
+    const hertz::NormalResult hn =
+        hertz::normal(params.effectiveYoungs, c.effectiveRadius, c.overlap);
     const double st = mindlin::stiffness(params.effectiveShear, c.effectiveRadius, c.overlap);
     diag_.elasticEnergy += 0.4 * hn.force * c.overlap + 0.5 * st * history.shear.squaredNorm();
   }
@@ -257,8 +268,9 @@ void World::computeForces() {
       const Eigen::Vector3d normal = d / dist;
       const double overlap = sumRadii - dist;
       const double armI = p.radius[i] - 0.5 * overlap, armJ = p.radius[j] - 0.5 * overlap;
-      const ContactGeometry geom{normal, overlap, mixing::effectiveRadius(p.radius[i], p.radius[j]),
-                                 1.0 / invMassSum, armI, armJ};
+      const ContactGeometry geom{
+          normal,           overlap, mixing::effectiveRadius(p.radius[i], p.radius[j]),
+          1.0 / invMassSum, armI,    armJ};
       const Eigen::Vector3d relativeVelocity =
           (p.velocity[i] - armI * p.angularVelocity[i].cross(normal)) -
           (p.velocity[j] + armJ * p.angularVelocity[j].cross(normal));
@@ -281,7 +293,8 @@ void World::computeForces() {
       }
       maxOverlap = std::max(maxOverlap, overlap / (2.0 * std::min(p.radius[i], p.radius[j])));
       if (settings_.trackElasticEnergy) {
-        const hertz::NormalResult hn = hertz::normal(pp_.effectiveYoungs, geom.effectiveRadius, overlap);
+        const hertz::NormalResult hn =
+            hertz::normal(pp_.effectiveYoungs, geom.effectiveRadius, overlap);
         const double st = mindlin::stiffness(pp_.effectiveShear, geom.effectiveRadius, overlap);
         diag_.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * h.shear.squaredNorm();
       }

@@ -28,14 +28,14 @@ namespace discsim {
 class BulletBroadphase;
 
 struct WorldSettings {
-  double timeStep = 4.0e-5;                      ///< dt (unit: s)
-  Eigen::Vector3d gravity{0.0, 0.0, -9.81};      ///< (unit: m/s^2)
-  double skin = 0.5e-3;                          ///< Verlet skin (unit: m)
+  double timeStep = 4.0e-5;                  ///< dt (unit: s)
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< (unit: m/s^2)
+  double skin = 0.5e-3;                      ///< Verlet skin (unit: m)
   rolling::Model rollingModel = rolling::Model::Edem;
-  double broadphaseScale = 100.0;                ///< Bullet units per metre
-  double impactSpeed = 2.0;                      ///< for the contact-time check (unit: m/s)
-  bool forceTimeStep = false;                    ///< run even if dt fails the check
-  bool trackElasticEnergy = false;               ///< sum contact elastic energy each step
+  double broadphaseScale = 100.0;   ///< Bullet units per metre
+  double impactSpeed = 2.0;         ///< for the contact-time check (unit: m/s)
+  bool forceTimeStep = false;       ///< run even if dt fails the check
+  bool trackElasticEnergy = false;  ///< sum contact elastic energy each step
 };
 
 /// An infinite plane wall (test boxes, calibration plates).
@@ -83,7 +83,8 @@ class World {
   void invalidateNeighbors();
 
  private:
-  template <rolling::Model kRolling> void computeForces();
+  template <rolling::Model kRolling>
+  void computeForces();
   template <rolling::Model kRolling>
   void wallContact(std::size_t i, const WallContact& c, const PairParams& params,
                    const Eigen::Vector3d& wallVelocity, const Eigen::Vector3d& wallOmega,
@@ -105,8 +106,8 @@ class World {
   std::vector<std::pair<int, int>> rawPairs_, filteredPairs_;
   std::vector<int> discBeads_;
   std::vector<Eigen::Vector3d> positionAtBuild_;
-  std::vector<ContactHistory> wallHistory_;       ///< (N x wallSlots)
-  std::vector<std::uint8_t> wallTouching_;        ///< (N x wallSlots)
+  std::vector<ContactHistory> wallHistory_;  ///< (N x wallSlots)
+  std::vector<std::uint8_t> wallTouching_;   ///< (N x wallSlots)
   double maxDisplacement2_ = 0.0;
   bool prepared_ = false;
   bool neighborsStale_ = true;

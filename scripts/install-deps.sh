@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev      # vectors and matrices
   libgtest-dev       # tests
   libcli11-dev       # command line
+  clang-format       # the checked-in .clang-format, checked by scripts/check-format.sh
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -7,9 +7,9 @@
 // Frame used by every oblique test (tests 4 and 5): the plane is z = 0 with normal +z, the sphere
 // moves along +x and down (v = (v_t, 0, -v_n)). Friction on the sphere then points along -x and
 // acts at the contact point c = x - a n (a ~ R), so its torque (-a n) x (-F x) = +a F y spins the
-// sphere about +y: omega_y > 0. The contact-point velocity is v + omega x (-R z) = (v_x - R omega_y)
-// x, so that spin reduces the slip, as it must. The benchmark quotes the rebound spin with the
-// opposite sign (negative, e.g. -63 rad/s at 85 deg), i.e. omega_benchmark = -omega_y, and its
+// sphere about +y: omega_y > 0. The contact-point velocity is v + omega x (-R z) = (v_x - R
+// omega_y) x, so that spin reduces the slip, as it must. The benchmark quotes the rebound spin with
+// the opposite sign (negative, e.g. -63 rad/s at 85 deg), i.e. omega_benchmark = -omega_y, and its
 // "v_t' + R omega'" is our contact-point velocity v_x' - R omega_y'.
 #include <gtest/gtest.h>
 
@@ -36,7 +36,9 @@ double sphereMass(double density, double radius) {
 }
 
 /// E* of a sphere against a rigid plane, by hand (not through the engine's mixing rules).
-double rigidPlaneYoungs(double youngs, double poisson) { return youngs / (1.0 - poisson * poisson); }
+double rigidPlaneYoungs(double youngs, double poisson) {
+  return youngs / (1.0 - poisson * poisson);
+}
 
 MaterialSet makeSet(const Material& particle, double restitution, double friction) {
   MaterialSet ms;
@@ -58,9 +60,9 @@ WorldSettings makeSettings(double dt, double impactSpeed) {
 
 /// What one impact produced.
 struct ImpactResult {
-  double maxOverlap = 0.0;   ///< (m)
-  double maxForce = 0.0;     ///< (N)
-  double contactTime = 0.0;  ///< from linearly interpolated entry and exit (s)
+  double maxOverlap = 0.0;                      ///< (m)
+  double maxForce = 0.0;                        ///< (N)
+  double contactTime = 0.0;                     ///< from linearly interpolated entry and exit (s)
   Vector3d velocity = Vector3d::Zero();         ///< rebound velocity of (the first) sphere (m/s)
   Vector3d angularVelocity = Vector3d::Zero();  ///< rebound spin (rad/s)
   double kineticBefore = 0.0, kineticAfter = 0.0;  ///< translational + rotational (J)
@@ -131,7 +133,7 @@ ImpactResult planeImpact(const Material& m, double radius, double vt, double vn,
 struct HertzCase {
   const char* name;
   double youngs, poisson, density, radius, speed;  // speed: of each sphere (test 1) / of the sphere
-  double refOverlap, refForce, refTime;             // tabulated: m, N, s
+  double refOverlap, refForce, refTime;            // tabulated: m, N, s
 };
 
 struct ClosedForm {
@@ -156,11 +158,12 @@ void expectClosedFormMatchesTable(const HertzCase& c, const ClosedForm& cf) {
 
 void expectImpactMatchesClosedForm(const HertzCase& c, const ClosedForm& cf, const ImpactResult& r,
                                    double approachSpeed, double reboundSpeed) {
-  std::printf("[%s] delta_max %.4g um (closed %.4g, table %.4g)  F_max %.5g kN (closed %.5g, "
-              "table %.5g)  t_c %.4g us (closed %.4g, table %.4g)  rebound/approach %.6f\n",
-              c.name, r.maxOverlap * 1e6, cf.overlap * 1e6, c.refOverlap * 1e6, r.maxForce * 1e-3,
-              cf.force * 1e-3, c.refForce * 1e-3, r.contactTime * 1e6, cf.time * 1e6,
-              c.refTime * 1e6, reboundSpeed / approachSpeed);
+  std::printf(
+      "[%s] delta_max %.4g um (closed %.4g, table %.4g)  F_max %.5g kN (closed %.5g, "
+      "table %.5g)  t_c %.4g us (closed %.4g, table %.4g)  rebound/approach %.6f\n",
+      c.name, r.maxOverlap * 1e6, cf.overlap * 1e6, c.refOverlap * 1e6, r.maxForce * 1e-3,
+      cf.force * 1e-3, c.refForce * 1e-3, r.contactTime * 1e6, cf.time * 1e6, c.refTime * 1e6,
+      reboundSpeed / approachSpeed);
   ASSERT_TRUE(r.separated) << c.name;
   EXPECT_NEAR(r.maxOverlap, cf.overlap, 0.005 * cf.overlap) << c.name;
   EXPECT_NEAR(r.maxForce, cf.force, 0.005 * cf.force) << c.name;
@@ -173,7 +176,7 @@ void expectImpactMatchesClosedForm(const HertzCase& c, const ClosedForm& cf, con
 void runHeadOn(const HertzCase& c) {
   const Material m = Material::fromYoungs(c.name, c.youngs, c.poisson, c.density);
   const double mass = sphereMass(c.density, c.radius);
-  const double v = 2.0 * c.speed;                                   // relative approach speed
+  const double v = 2.0 * c.speed;                                         // relative approach speed
   const double eStar = c.youngs / (2.0 * (1.0 - c.poisson * c.poisson));  // two equal bodies
   const ClosedForm cf = hertzClosedForm(eStar, 0.5 * c.radius, 0.5 * mass, v);
   expectClosedFormMatchesTable(c, cf);
@@ -266,12 +269,12 @@ struct ObliqueRow {
 
 const std::vector<ObliqueRow>& obliqueTable() {
   static const std::vector<ObliqueRow> rows{
-      {5, 0.948, 0.899, -19.3, 3.76},   {10, 0.687, 0.671, -213, -1.56},
-      {15, 0.624, 0.613, -378, -5.54},  {20, 0.616, 0.609, -511, -7.54},
-      {25, 0.634, 0.633, -599, -7.54},  {30, 0.684, 0.683, -617, -3.55},
-      {35, 0.737, 0.736, -582, 3.43},   {40, 0.781, 0.780, -545, 11.57},
-      {50, 0.845, 0.844, -457, 29.35},  {60, 0.893, 0.891, -357, 47.79},
-      {70, 0.932, 0.932, -246, 64.58},  {80, 0.966, 0.966, -126, 78.70},
+      {5, 0.948, 0.899, -19.3, 3.76},  {10, 0.687, 0.671, -213, -1.56},
+      {15, 0.624, 0.613, -378, -5.54}, {20, 0.616, 0.609, -511, -7.54},
+      {25, 0.634, 0.633, -599, -7.54}, {30, 0.684, 0.683, -617, -3.55},
+      {35, 0.737, 0.736, -582, 3.43},  {40, 0.781, 0.780, -545, 11.57},
+      {50, 0.845, 0.844, -457, 29.35}, {60, 0.893, 0.891, -357, 47.79},
+      {70, 0.932, 0.932, -246, 64.58}, {80, 0.966, 0.966, -126, 78.70},
       {85, 0.983, 0.983, -63, 84.52}};
   return rows;
 }
@@ -286,8 +289,9 @@ void runObliqueSweep(const Material& m, bool alOxide) {
   auto omegaTolerance = [](double ref) { return std::max(0.05 * std::abs(ref), 15.0); };
   std::printf("[Test 4] %s, %.1f m/s, mu %.3f, e %.2f, R %.1f mm\n", m.name.c_str(), speed, mu, e,
               radius * 1e3);
-  std::printf("  angle   e_t meas  e_t ref   theta' meas  theta' ref   omega' meas  omega' ref"
-              "   KE after/before\n");
+  std::printf(
+      "  angle   e_t meas  e_t ref   theta' meas  theta' ref   omega' meas  omega' ref"
+      "   KE after/before\n");
   for (const ObliqueRow& row : obliqueTable()) {
     const double a = row.angleDeg * kPi / 180.0;
     const double vt = speed * std::sin(a), vn = speed * std::cos(a);
@@ -295,15 +299,17 @@ void runObliqueSweep(const Material& m, bool alOxide) {
     ASSERT_TRUE(r.separated) << row.angleDeg;
     const double et = r.velocity.x() / vt;
     const double omegaBenchmark = -r.angularVelocity.y();  // see the convention at the top
-    const double patch = r.velocity.x() - radius * r.angularVelocity.y();  // v_t' + R w' (benchmark)
+    const double patch =
+        r.velocity.x() - radius * r.angularVelocity.y();  // v_t' + R w' (benchmark)
     const double theta = std::atan2(patch, r.velocity.z()) * 180.0 / kPi;
     const double etRef = alOxide ? row.etAlOxide : row.etAlAlloy;
-    std::printf("  %5.1f   %7.3f   %7.3f   %10.2f   %10.2f   %10.1f   %10.1f   %.6f\n", row.angleDeg,
-                et, etRef, theta, row.reboundAngleDeg, omegaBenchmark,
+    std::printf("  %5.1f   %7.3f   %7.3f   %10.2f   %10.2f   %10.1f   %10.1f   %.6f\n",
+                row.angleDeg, et, etRef, theta, row.reboundAngleDeg, omegaBenchmark,
                 alOxide ? row.omegaAlOxide : std::numeric_limits<double>::quiet_NaN(),
                 r.kineticAfter / r.kineticBefore);
     EXPECT_NEAR(et, etRef, 0.04) << m.name << " e_t at " << row.angleDeg << " deg";
-    EXPECT_NEAR(theta, row.reboundAngleDeg, 3.0) << m.name << " theta' at " << row.angleDeg << " deg";
+    EXPECT_NEAR(theta, row.reboundAngleDeg, 3.0)
+        << m.name << " theta' at " << row.angleDeg << " deg";
     if (alOxide) {
       EXPECT_NEAR(omegaBenchmark, row.omegaAlOxide, omegaTolerance(row.omegaAlOxide))
           << "omega' at " << row.angleDeg << " deg";
@@ -356,10 +362,9 @@ TEST(ChungOoi, Test5TangentialSpeedSweepSteel) {
   // (3.96, -1.41, -3.79), (5.07, -1.41, -4.61), i.e. our curve, not the list (-1.53, -2.52 at x=2).
   const Material steel = Material::fromYoungs("steel", 200e9, 0.30, 7800);
   const double radius = 0.01, vn = 5.0, mu = 0.3;
-  const std::vector<SlidingRow> reference{{1.0, -0.75, -1.25}, {2.0, -1.53, -2.52},
-                                          {3.0, -2.44, -3.90}, {4.0, -2.79, -4.84},
-                                          {5.0, -2.0, -5.0},   {6.0, -1.01, -5.0},
-                                          {10.0, 3.01, -5.0}};
+  const std::vector<SlidingRow> reference{
+      {1.0, -0.75, -1.25}, {2.0, -1.53, -2.52}, {3.0, -2.44, -3.90}, {4.0, -2.79, -4.84},
+      {5.0, -2.0, -5.0},   {6.0, -1.01, -5.0},  {10.0, 3.01, -5.0}};
   const std::vector<double> xs{0.5, 1, 1.5, 2, 2.5, 3, 3.5, 4, 4.5, 5, 5.5, 6, 6.5, 7.5, 8, 10};
   std::printf("[Test 5] steel, v_n %.1f m/s, mu %.2f, e 1, R %.0f mm\n", vn, mu, radius * 1e3);
   std::printf("     x    y1 meas   y1 ref    y2 meas   y2 ref   KE after/before\n");

@@ -63,7 +63,8 @@ PairImpact impact(double angleDeg, double restitution, double friction) {
 TEST(ObliquePairImpact, GrazingFrictionalImpactsGainNoEnergy) {
   for (const double angle : {30.0, 60.0, 70.0, 80.0, 85.0, 88.0}) {
     const PairImpact r = impact(angle, 1.0, 0.5);
-    std::printf("incidence %4.0f deg: KE after/before %.6f\n", angle, r.kineticAfter / r.kineticBefore);
+    std::printf("incidence %4.0f deg: KE after/before %.6f\n", angle,
+                r.kineticAfter / r.kineticBefore);
     EXPECT_LE(r.kineticAfter, r.kineticBefore * (1.0 + 1e-6)) << angle;
   }
 }

@@ -12,7 +12,8 @@ namespace {
 TEST(Mixing, StudyMaterialsFollowTheRules) {
   const Material glass = glassBeads(), steel = stainlessSteel();
   EXPECT_DOUBLE_EQ(glass.youngsModulus(), 2.0 * 1.0e6 * 1.22);  // E = 2G(1+nu)
-  const double ePP = mixing::effectiveYoungs(glass.youngsModulus(), 0.22, glass.youngsModulus(), 0.22);
+  const double ePP =
+      mixing::effectiveYoungs(glass.youngsModulus(), 0.22, glass.youngsModulus(), 0.22);
   EXPECT_NEAR(ePP, glass.youngsModulus() / (2.0 * (1.0 - 0.22 * 0.22)), 1e-6);
   // G* with the 1/G* = (2-nu_i)/G_i + (2-nu_j)/G_j rule equals the E form of the study's table.
   const double gStar = mixing::effectiveShear(glass.shearModulus, 0.22, steel.shearModulus, 0.30);
@@ -34,10 +35,12 @@ TEST(HertzNormal, ForceAndStiffnessAreConsistent) {
   // S_n = dF/d delta by central difference.
   const double h = 1e-9;
   const double numeric = (hertz::normal(eStar, rStar, delta + h).force -
-                          hertz::normal(eStar, rStar, delta - h).force) / (2 * h);
+                          hertz::normal(eStar, rStar, delta - h).force) /
+                         (2 * h);
   EXPECT_NEAR(a.stiffness / numeric, 1.0, 1e-6);
   // Energy is the integral of the force: dU/d delta = F.
-  const double dU = (hertz::energy(eStar, rStar, delta + h) - hertz::energy(eStar, rStar, delta - h)) / (2 * h);
+  const double dU =
+      (hertz::energy(eStar, rStar, delta + h) - hertz::energy(eStar, rStar, delta - h)) / (2 * h);
   EXPECT_NEAR(dU / a.force, 1.0, 1e-6);
 }
 
@@ -47,7 +50,8 @@ TEST(ViscousDamping, BetaFromRestitution) {
   EXPECT_NEAR(b, std::log(0.5) / std::sqrt(std::log(0.5) * std::log(0.5) + M_PI * M_PI), 1e-15);
   EXPECT_LT(b, 0.0);
   EXPECT_GT(damping::coefficient(b, 100.0, 2.0), 0.0);
-  EXPECT_NEAR(damping::coefficient(b, 100.0, 2.0), -2.0 * std::sqrt(5.0 / 6.0) * b * std::sqrt(200.0), 1e-12);
+  EXPECT_NEAR(damping::coefficient(b, 100.0, 2.0),
+              -2.0 * std::sqrt(5.0 / 6.0) * b * std::sqrt(200.0), 1e-12);
 }
 
 TEST(MindlinTangential, SticksBelowAndSlidesAtTheCoulombLimit) {

@@ -95,10 +95,11 @@ TEST(Broadphase, BulletReportsEveryPairWithinTwiceTheMargin) {
     ASSERT_LT(i, j);
     got.emplace(i, j);
   }
-  std::printf("bullet: %zu beads, %zu pairs reported (%.2f per bead), %zu within r_i+r_j+2m, "
-              "%zu missing, %zu duplicates\n",
-              p.position.size(), pairs.size(), double(pairs.size()) / p.position.size(),
-              wanted.size(), missing(wanted, got), pairs.size() - got.size());
+  std::printf(
+      "bullet: %zu beads, %zu pairs reported (%.2f per bead), %zu within r_i+r_j+2m, "
+      "%zu missing, %zu duplicates\n",
+      p.position.size(), pairs.size(), double(pairs.size()) / p.position.size(), wanted.size(),
+      missing(wanted, got), pairs.size() - got.size());
   EXPECT_EQ(missing(wanted, got), 0u);
   EXPECT_TRUE(discBeads.empty());
 
@@ -141,12 +142,12 @@ TEST(Broadphase, VerletListHoldsEveryContactUntilBeadsMoveHalfTheSkin) {
   const PairSet within = bruteForcePairs(p.position, p.radius, s.skin);
   const PairSet contacts0 = bruteForcePairs(w.particles().position, w.particles().radius, 0.0);
   std::size_t raw = w.broadphasePairs().size();
-  std::printf("verlet: %zu beads, %zu contacts (%.2f per bead, max overlap %.1f %% d), list %zu "
-              "pairs (%.2f per bead), Bullet raw %zu (%.2f per bead), brute force within skin %zu\n",
-              p.position.size(), contacts0.size(), double(contacts0.size()) / p.position.size(),
-              100.0 * w.diagnostics().maxOverlapRatio, list.size(),
-              w.diagnostics().candidatePairsPerBead, raw, double(raw) / p.position.size(),
-              within.size());
+  std::printf(
+      "verlet: %zu beads, %zu contacts (%.2f per bead, max overlap %.1f %% d), list %zu "
+      "pairs (%.2f per bead), Bullet raw %zu (%.2f per bead), brute force within skin %zu\n",
+      p.position.size(), contacts0.size(), double(contacts0.size()) / p.position.size(),
+      100.0 * w.diagnostics().maxOverlapRatio, list.size(), w.diagnostics().candidatePairsPerBead,
+      raw, double(raw) / p.position.size(), within.size());
   EXPECT_EQ(w.diagnostics().listBuilds, 1);
   EXPECT_EQ(missing(within, list), 0u);
   EXPECT_EQ(list.size(), within.size());  // exact filter: nothing beyond the cut-off either
@@ -169,7 +170,8 @@ TEST(Broadphase, VerletListHoldsEveryContactUntilBeadsMoveHalfTheSkin) {
   for (int round = 0; round < 3; ++round) {
     for (std::size_t i = 0; i < p.position.size(); ++i) {
       Eigen::Vector3d dir;
-      do dir = Eigen::Vector3d(u(rng), u(rng), u(rng)); while (dir.squaredNorm() > 1.0);
+      do dir = Eigen::Vector3d(u(rng), u(rng), u(rng));
+      while (dir.squaredNorm() > 1.0);
       w.particles().position[i] = p.position[i] + maxMove * dir;
       w.particles().velocity[i].setZero();
     }
@@ -178,10 +180,11 @@ TEST(Broadphase, VerletListHoldsEveryContactUntilBeadsMoveHalfTheSkin) {
     double maxDisp = 0.0;
     for (std::size_t i = 0; i < p.position.size(); ++i)
       maxDisp = std::max(maxDisp, (w.particles().position[i] - p.position[i]).norm());
-    std::printf("verlet round %d: max displacement %.1f um (skin/2 = %.0f um), contacts %zu, "
-                "evaluated %d, missing from list %zu, list builds %ld\n",
-                round, 1e6 * maxDisp, 0.5e6 * s.skin, contacts.size(), w.diagnostics().contactsPP,
-                missing(contacts, listPairs(w.neighbors())), w.diagnostics().listBuilds);
+    std::printf(
+        "verlet round %d: max displacement %.1f um (skin/2 = %.0f um), contacts %zu, "
+        "evaluated %d, missing from list %zu, list builds %ld\n",
+        round, 1e6 * maxDisp, 0.5e6 * s.skin, contacts.size(), w.diagnostics().contactsPP,
+        missing(contacts, listPairs(w.neighbors())), w.diagnostics().listBuilds);
     ASSERT_LT(maxDisp, 0.5 * s.skin);
     EXPECT_EQ(w.diagnostics().listBuilds, 1);
     EXPECT_EQ(missing(contacts, listPairs(w.neighbors())), 0u);
@@ -193,7 +196,8 @@ TEST(Broadphase, VerletListHoldsEveryContactUntilBeadsMoveHalfTheSkin) {
   w.step();
   EXPECT_EQ(w.diagnostics().listBuilds, 2);
   const PairSet rebuilt = listPairs(w.neighbors());
-  EXPECT_EQ(missing(bruteForcePairs(w.particles().position, w.particles().radius, 0.0), rebuilt), 0u);
+  EXPECT_EQ(missing(bruteForcePairs(w.particles().position, w.particles().radius, 0.0), rebuilt),
+            0u);
 }
 
 // NeighborList::rebuild keeps the history (and the touching flag) of pairs in both lists, starts

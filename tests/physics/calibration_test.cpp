@@ -1,9 +1,9 @@
 // The study's three parameter measurements as virtual experiments recover their inputs (2 %).
+#include "physics/calibration.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
-
-#include "physics/calibration.h"
 
 namespace discsim {
 namespace {

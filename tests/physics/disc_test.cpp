@@ -25,7 +25,7 @@ constexpr double kRpm = 2.0 * std::numbers::pi / 60.0;
 DiscSpec tiltedSpec() {
   DiscSpec s;
   s.inclination = 50.0 * kDeg;
-  s.angularSpeed = 1.3;                          // rad/s, arbitrary
+  s.angularSpeed = 1.3;                           // rad/s, arbitrary
   s.origin = Eigen::Vector3d(0.02, -0.03, 0.05);  // off the world origin on purpose
   return s;
 }
@@ -37,7 +37,8 @@ void expectVectorNear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double
 }
 
 // The frame: e3 = (0, -sin t, cos t), e2 = (0, cos t, sin t), e1 = x, right-handed, the lowest
-// rim point at -R e2; toPan and toWorld are inverse; contains() is the inner volume.
+// rim point at -R e2; toPan and toWorld are inverse; contains() is false once a bead has left the
+// pan for good.
 TEST(DiscGeometry, FrameIsTheTiltedRightHandedPanFrame) {
   const DiscSpec spec = tiltedSpec();
   const DiscGeometry g(spec);
@@ -59,9 +60,11 @@ TEST(DiscGeometry, FrameIsTheTiltedRightHandedPanFrame) {
   const Eigen::Vector3d local(0.03, -0.11, 0.07);
   expectVectorNear(g.toPan(g.toWorld(local)), local, 1e-15, "round trip");
   EXPECT_TRUE(g.contains(g.toWorld({0.1, 0.1, 0.01})));
-  EXPECT_FALSE(g.contains(g.toWorld({0.15, 0.1, 0.01})));   // outside the rim
-  EXPECT_FALSE(g.contains(g.toWorld({0.0, 0.0, -0.001})));  // below the base
-  EXPECT_FALSE(g.contains(g.toWorld({0.0, 0.0, 0.201})));   // above the lip
+  EXPECT_FALSE(g.contains(g.toWorld({0.15, 0.1, 0.01})));    // outside the rim
+  EXPECT_FALSE(g.contains(g.toWorld({0.0, 0.0, -0.001})));   // below the base
+  EXPECT_TRUE(g.contains(g.toWorld({0.0, 0.0, 0.201})));     // just above the lip: may fall back
+  EXPECT_FALSE(g.contains(g.toWorld({0.0, 0.0, 0.551})));    // a pan diameter above the lip
+  EXPECT_FALSE(g.contains(g.toWorld({0.178, 0.0, 0.205})));  // outside the rim, over the lip
 }
 
 // Wall velocity Omega e3 x (p - o): at e1 R the pan's material moves along +e2 (right-handed
@@ -212,10 +215,11 @@ TEST(DiscKinematics, StuckBeadTurnsWithThePan) {
       spec.origin + Eigen::AngleAxisd(spec.angularSpeed * t, g.axis()) * (x0 - spec.origin);
   const Eigen::Vector3d x = w.particles().position[0], v = w.particles().velocity[0];
   const Eigen::Vector3d vRigid = spec.angularSpeed * g.axis().cross(x - spec.origin);
-  std::printf("stuck bead after %.3f s (pan turned %.2f deg): |x - R(Omega t) x0| = %.3e m, "
-              "|v - Omega x r| / |Omega x r| = %.3e, height above base %.6e m (r - delta0 = %.6e)\n",
-              t, spec.angularSpeed * t / kDeg, (x - expected).norm(),
-              (v - vRigid).norm() / vRigid.norm(), g.toPan(x).z(), r - delta0);
+  std::printf(
+      "stuck bead after %.3f s (pan turned %.2f deg): |x - R(Omega t) x0| = %.3e m, "
+      "|v - Omega x r| / |Omega x r| = %.3e, height above base %.6e m (r - delta0 = %.6e)\n",
+      t, spec.angularSpeed * t / kDeg, (x - expected).norm(), (v - vRigid).norm() / vRigid.norm(),
+      g.toPan(x).z(), r - delta0);
   EXPECT_NEAR(t, 1.0, 1e-9);
   EXPECT_LT((x - expected).norm(), 1.0e-4);
   EXPECT_LT((v - vRigid).norm(), 0.01 * vRigid.norm());
@@ -279,16 +283,17 @@ TEST(DiscBed, Fd2BedAt50DegSettlesWithSmallOverlap) {
   }
   const double weight = testutil::sphereMass(kBeadRadius, c.materials.particle.density) * 9.81;
   const Eigen::Vector3d at = w.disc()->toPan(maxAt);
-  std::printf("bed: %zu beads settled in %.3f s (KE %.3e J), lost %d; max overlap %.3f %% d "
-              "(pp %.3f %%, pw %.3f %%); pp contacts %d (%.2f per bead)\n",
-              n, settleTime, d.kineticEnergy, d.beadsLost, 100.0 * d.maxOverlapRatio,
-              100.0 * maxPPOverlap, 100.0 * maxPWOverlap, contacts, double(contacts) / n);
-  std::printf("bed: pp contact force mean %.4f N, max %.4f N (diagnostics %.4f N) = %.1f x mean = "
-              "%.1f bead weights (%.3e N); max at pan (%.4f, %.4f, %.4f) m; bed height %.4f m; "
-              "base carries %.3f of the weight component g cos t\n",
-              sumF / contacts, maxF, d.maxForcePP, maxF / (sumF / contacts), maxF / weight, weight,
-              at.x(), at.y(), at.z(), top - bottom,
-              sumBase / (n * weight * std::cos(c.disc.inclination)));
+  std::printf(
+      "bed: %zu beads settled in %.3f s (KE %.3e J), lost %d; max overlap %.3f %% d "
+      "(pp %.3f %%, pw %.3f %%); pp contacts %d (%.2f per bead)\n",
+      n, settleTime, d.kineticEnergy, d.beadsLost, 100.0 * d.maxOverlapRatio, 100.0 * maxPPOverlap,
+      100.0 * maxPWOverlap, contacts, double(contacts) / n);
+  std::printf(
+      "bed: pp contact force mean %.4f N, max %.4f N (diagnostics %.4f N) = %.1f x mean = "
+      "%.1f bead weights (%.3e N); max at pan (%.4f, %.4f, %.4f) m; bed height %.4f m; "
+      "base carries %.3f of the weight component g cos t\n",
+      sumF / contacts, maxF, d.maxForcePP, maxF / (sumF / contacts), maxF / weight, weight, at.x(),
+      at.y(), at.z(), top - bottom, sumBase / (n * weight * std::cos(c.disc.inclination)));
   EXPECT_EQ(n, 1722u);
   EXPECT_EQ(d.beadsLost, 0);
   EXPECT_EQ(d.nonFinite, 0);

@@ -47,11 +47,15 @@ TEST(Energy, ElasticFrictionlessGasInClosedBoxConservesEnergy) {
     const Eigen::Vector3d x(pos(rng), pos(rng), pos(rng));
     bool free = true;
     for (const auto& y : placed)
-      if ((x - y).squaredNorm() < 4.0 * kBeadRadius * kBeadRadius) { free = false; break; }
+      if ((x - y).squaredNorm() < 4.0 * kBeadRadius * kBeadRadius) {
+        free = false;
+        break;
+      }
     if (!free) continue;
     placed.push_back(x);
     Eigen::Vector3d dir;
-    do dir = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)); while (dir.squaredNorm() > 1.0 || dir.squaredNorm() < 1e-4);
+    do dir = Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    while (dir.squaredNorm() > 1.0 || dir.squaredNorm() < 1e-4);
     w.particles().add(x, kBeadRadius, ms.particle.density, 0.5 * dir.normalized());
   }
 
@@ -72,16 +76,17 @@ TEST(Energy, ElasticFrictionlessGasInClosedBoxConservesEnergy) {
   }
   const StepDiagnostics& d = w.diagnostics();
   const double finalDev = d.totalEnergy() - e0;
-  std::printf("energy: E0 = %.6e J (kinetic %.6e, gravitational %.6e, elastic %.3e); after 1 s "
-              "E = %.6e J (kinetic %.6e, gravitational %.6e, elastic %.3e)\n",
-              e0, d0.kineticEnergy, d0.potentialEnergy, d0.elasticEnergy, d.totalEnergy(),
-              d.kineticEnergy, d.potentialEnergy, d.elasticEnergy);
-  std::printf("energy: final drift %.3e J = %.4f %% of initial KE+elastic (%.4f %% of E0); max "
-              "|E - E0| %.3e J = %.4f %% of KE; max elastic %.3e J; contact-steps pp %ld, pw %ld; "
-              "overlap max ever %.3f %% d; lost %d, non-finite %d\n",
-              finalDev, 100.0 * finalDev / k0, 100.0 * finalDev / e0, maxDev, 100.0 * maxDev / k0,
-              maxElastic, ppContacts, pwContacts, 100.0 * d.maxOverlapRatioEver, d.beadsLost,
-              d.nonFinite);
+  std::printf(
+      "energy: E0 = %.6e J (kinetic %.6e, gravitational %.6e, elastic %.3e); after 1 s "
+      "E = %.6e J (kinetic %.6e, gravitational %.6e, elastic %.3e)\n",
+      e0, d0.kineticEnergy, d0.potentialEnergy, d0.elasticEnergy, d.totalEnergy(), d.kineticEnergy,
+      d.potentialEnergy, d.elasticEnergy);
+  std::printf(
+      "energy: final drift %.3e J = %.4f %% of initial KE+elastic (%.4f %% of E0); max "
+      "|E - E0| %.3e J = %.4f %% of KE; max elastic %.3e J; contact-steps pp %ld, pw %ld; "
+      "overlap max ever %.3f %% d; lost %d, non-finite %d\n",
+      finalDev, 100.0 * finalDev / k0, 100.0 * finalDev / e0, maxDev, 100.0 * maxDev / k0,
+      maxElastic, ppContacts, pwContacts, 100.0 * d.maxOverlapRatioEver, d.beadsLost, d.nonFinite);
   EXPECT_GT(ppContacts, 10000);  // the gas really collides
   EXPECT_GT(pwContacts, 10000);
   EXPECT_EQ(d.nonFinite, 0);

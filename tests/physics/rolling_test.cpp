@@ -48,9 +48,12 @@ BeadOnPlane restingBead(double rollingFriction, rolling::Model model) {
 
 const char* modelName(rolling::Model m) {
   switch (m) {
-    case rolling::Model::Edem: return "edem";
-    case rolling::Model::Cdt: return "cdt";
-    case rolling::Model::Epsd2: return "epsd2";
+    case rolling::Model::Edem:
+      return "edem";
+    case rolling::Model::Cdt:
+      return "cdt";
+    case rolling::Model::Epsd2:
+      return "epsd2";
   }
   return "?";
 }
@@ -69,8 +72,8 @@ TEST(Rolling, RollsWithoutSlipAtConstantSpeed) {
   const BeadOnPlane b = restingBead(0.0, rolling::Model::Edem);
   World w(b.materials, b.settings);
   const double v0 = 0.5;
-  w.particles().add({0.0, 0.0, kBeadRadius - b.delta0}, kBeadRadius,
-                    b.materials.particle.density, {v0, 0.0, 0.0});
+  w.particles().add({0.0, 0.0, kBeadRadius - b.delta0}, kBeadRadius, b.materials.particle.density,
+                    {v0, 0.0, 0.0});
   w.particles().angularVelocity[0] = {0.0, v0 / b.arm0, 0.0};
   w.addPlane(PlaneWall{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()});
 
@@ -81,14 +84,16 @@ TEST(Rolling, RollsWithoutSlipAtConstantSpeed) {
     const ParticleStore& p = w.particles();
     maxSlip = std::max(maxSlip, std::abs(slipX(p)));
     maxSpeedChange = std::max(maxSpeedChange, std::abs(p.velocity[0].x() - v0));
-    maxSideways = std::max({maxSideways, std::abs(p.velocity[0].y()),
-                            std::abs(p.angularVelocity[0].x()), std::abs(p.angularVelocity[0].z())});
+    maxSideways =
+        std::max({maxSideways, std::abs(p.velocity[0].y()), std::abs(p.angularVelocity[0].x()),
+                  std::abs(p.angularVelocity[0].z())});
   }
   const ParticleStore& p = w.particles();
-  std::printf("rolling 0.5 m/s for 0.2 s: max |v_x - a w_y| = %.3e m/s, max |v_x - v0| = %.3e m/s, "
-              "x travelled %.6f m (v0 t = %.6f), max off-axis %.3e, contacts %d\n",
-              maxSlip, maxSpeedChange, p.position[0].x(), v0 * 0.2, maxSideways,
-              w.diagnostics().contactsPW);
+  std::printf(
+      "rolling 0.5 m/s for 0.2 s: max |v_x - a w_y| = %.3e m/s, max |v_x - v0| = %.3e m/s, "
+      "x travelled %.6f m (v0 t = %.6f), max off-axis %.3e, contacts %d\n",
+      maxSlip, maxSpeedChange, p.position[0].x(), v0 * 0.2, maxSideways,
+      w.diagnostics().contactsPW);
   EXPECT_EQ(w.diagnostics().contactsPW, 1);
   EXPECT_LT(maxSlip, 1e-6);
   EXPECT_LT(maxSpeedChange, 1e-6);
@@ -124,9 +129,10 @@ TEST(Rolling, RollsWithoutSlipOnObliquePlaneInAnyDirection) {
     maxSpeedChange = std::max(maxSpeedChange, (p.velocity[0] - v0).norm());
   }
   const Eigen::Vector3d travelled = w.particles().position[0] - x0;
-  std::printf("oblique rolling for 0.2 s: max |v_c,t| = %.3e m/s, max |v - v0| = %.3e m/s, "
-              "|x - x0 - v0 t| = %.3e m\n",
-              maxSlip, maxSpeedChange, (travelled - 0.2 * v0).norm());
+  std::printf(
+      "oblique rolling for 0.2 s: max |v_c,t| = %.3e m/s, max |v - v0| = %.3e m/s, "
+      "|x - x0 - v0 t| = %.3e m\n",
+      maxSlip, maxSpeedChange, (travelled - 0.2 * v0).norm());
   EXPECT_LT(maxSlip, 1e-6);
   EXPECT_LT(maxSpeedChange, 1e-6);
   EXPECT_LT((travelled - 0.2 * v0).norm(), 1e-6);
@@ -141,8 +147,8 @@ TEST(Rolling, BackSpinSlidesIntoRollingAtThreeSeventhsOfTheSpeed) {
   const BeadOnPlane b = restingBead(0.0, rolling::Model::Edem);
   World w(b.materials, b.settings);
   const double v0 = 0.5;
-  w.particles().add({0.0, 0.0, kBeadRadius - b.delta0}, kBeadRadius,
-                    b.materials.particle.density, {v0, 0.0, 0.0});
+  w.particles().add({0.0, 0.0, kBeadRadius - b.delta0}, kBeadRadius, b.materials.particle.density,
+                    {v0, 0.0, 0.0});
   w.particles().angularVelocity[0] = {0.0, -v0 / b.arm0, 0.0};
   w.addPlane(PlaneWall{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()});
   w.advance(0.3);
@@ -164,8 +170,8 @@ TEST_P(RollingModels, RollingFrictionDeceleratesAtFiveSeventhsMuRG) {
   const BeadOnPlane b = restingBead(muR, GetParam());
   World w(b.materials, b.settings);
   const double v0 = 0.5;
-  w.particles().add({0.0, 0.0, kBeadRadius - b.delta0}, kBeadRadius,
-                    b.materials.particle.density, {v0, 0.0, 0.0});
+  w.particles().add({0.0, 0.0, kBeadRadius - b.delta0}, kBeadRadius, b.materials.particle.density,
+                    {v0, 0.0, 0.0});
   w.particles().angularVelocity[0] = {0.0, v0 / b.arm0, 0.0};
   w.addPlane(PlaneWall{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()});
 
@@ -180,10 +186,11 @@ TEST_P(RollingModels, RollingFrictionDeceleratesAtFiveSeventhsMuRG) {
   }
   const double slope = (n * stv - st * sv) / (n * stt - st * st);
   const double expected = -5.0 / 7.0 * muR * kG;
-  std::printf("[%s] mu_R %.3f: dv/dt = %.6f m/s^2, (5/7) mu_R g = %.6f (ratio %.5f), v(1 s) = %.5f, "
-              "max slip %.3e m/s\n",
-              modelName(GetParam()), muR, slope, expected, slope / expected,
-              w.particles().velocity[0].x(), maxSlip);
+  std::printf(
+      "[%s] mu_R %.3f: dv/dt = %.6f m/s^2, (5/7) mu_R g = %.6f (ratio %.5f), v(1 s) = %.5f, "
+      "max slip %.3e m/s\n",
+      modelName(GetParam()), muR, slope, expected, slope / expected, w.particles().velocity[0].x(),
+      maxSlip);
   EXPECT_NEAR(slope / expected, 1.0, 0.02);
 }
 
@@ -209,8 +216,9 @@ TEST_P(RollingModels, BeadAtRestOnObliquePlaneStaysAtRest) {
     maxDisp = std::max(maxDisp, (w.particles().position[0] - x0).norm());
     maxOmega = std::max(maxOmega, w.particles().angularVelocity[0].norm());
   }
-  std::printf("[%s] at rest on an oblique plane, 1 s: max displacement %.3e m, max |omega| %.3e rad/s\n",
-              modelName(GetParam()), maxDisp, maxOmega);
+  std::printf(
+      "[%s] at rest on an oblique plane, 1 s: max displacement %.3e m, max |omega| %.3e rad/s\n",
+      modelName(GetParam()), maxDisp, maxOmega);
   EXPECT_LT(maxDisp, 1e-7);
   EXPECT_LT(maxOmega, 1e-6);
 }
@@ -246,15 +254,17 @@ TEST_P(RollingModels, RollingFrictionHoldsBeadOnGentleSlope) {
     maxDrift = std::max(maxDrift, (w.particles().position[0] - x1).norm());
     maxOmega = std::max(maxOmega, w.particles().angularVelocity[0].norm());
   }
-  std::printf("[%s] slope tan = mu_R/2: offset after 0.5 s %.3e m, drift 0.5-1.5 s %.3e m, "
-              "max |omega| 0.5-1.5 s %.3e rad/s\n",
-              modelName(GetParam()), (x1 - x0).norm(), maxDrift, maxOmega);
+  std::printf(
+      "[%s] slope tan = mu_R/2: offset after 0.5 s %.3e m, drift 0.5-1.5 s %.3e m, "
+      "max |omega| 0.5-1.5 s %.3e rad/s\n",
+      modelName(GetParam()), (x1 - x0).norm(), maxDrift, maxOmega);
   if (GetParam() == rolling::Model::Cdt) {
     // Known limitation of the explicit cdt torque (see above): omega is bounded by the one-step
     // value omega*, which vanishes with dt, and the bead creeps at about a omega*.
     const double mass = testutil::sphereMass(kBeadRadius, b.materials.particle.density);
     const double inertia = 0.4 * mass * kBeadRadius * kBeadRadius;
-    const double omegaStar = kBeadRadius * mass * kG * std::sin(alpha) * b.settings.timeStep / inertia;
+    const double omegaStar =
+        kBeadRadius * mass * kG * std::sin(alpha) * b.settings.timeStep / inertia;
     std::printf("[cdt] omega* = a m g sin(alpha) dt / I = %.3e rad/s\n", omegaStar);
     EXPECT_LT(maxOmega, 1.05 * omegaStar);
     EXPECT_LT(maxDrift, 1.05 * kBeadRadius * omegaStar * 1.0);

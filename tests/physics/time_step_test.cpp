@@ -32,8 +32,8 @@ double contactTimeOf(double eStar, double rStar, double mStar, double v) {
 /// Shortest of the pp and pw contact times for beads of radius r (unit: s).
 double shortestContactTime(const MaterialSet& ms, double r, double v) {
   const double m = testutil::sphereMass(r, ms.particle.density);
-  const double pp = contactTimeOf(testutil::effectiveYoungs(ms.particle, ms.particle), 0.5 * r,
-                                  0.5 * m, v);
+  const double pp =
+      contactTimeOf(testutil::effectiveYoungs(ms.particle, ms.particle), 0.5 * r, 0.5 * m, v);
   const double pw = contactTimeOf(testutil::effectiveYoungs(ms.particle, ms.wall), r, m, v);
   return std::min(pp, pw);
 }
@@ -52,10 +52,11 @@ TEST(TimeStep, LimitsMatchTheClosedForms) {
   const TimeStepCheck c = w->timeStepCheck();
   const double rayleigh = 0.2 * rayleighTimeOf(ms.particle, kBeadRadius);
   const double contact = shortestContactTime(ms, kBeadRadius, s.impactSpeed) / 20.0;
-  std::printf("limits for the study's beads: 0.2 T_R = %.4e s, t_c/20 at %.1f m/s = %.4e s; the "
-              "study's dt = %.1e s is %.1f %% of T_R and t_c / %.1f\n",
-              rayleigh, s.impactSpeed, contact, s.timeStep, 100.0 * s.timeStep / (5 * rayleigh),
-              20.0 * contact / s.timeStep);
+  std::printf(
+      "limits for the study's beads: 0.2 T_R = %.4e s, t_c/20 at %.1f m/s = %.4e s; the "
+      "study's dt = %.1e s is %.1f %% of T_R and t_c / %.1f\n",
+      rayleigh, s.impactSpeed, contact, s.timeStep, 100.0 * s.timeStep / (5 * rayleigh),
+      20.0 * contact / s.timeStep);
   EXPECT_NEAR(c.rayleighLimit / rayleigh, 1.0, 1e-12);
   EXPECT_NEAR(c.contactLimit / contact, 1.0, 1e-12);
   EXPECT_TRUE(c.ok);  // 4e-5 s passes both
