@@ -62,6 +62,9 @@ int runDisc(const RunOptions& o, std::ostream& out) {
   const DiscCase c = toDiscCase(o);
   auto world = makeDiscWorld(c);
   const TimeStepCheck check = world->timeStepCheck();
+  if (!check.ok && !o.forceTimeStep)
+    throw std::invalid_argument("time step (--dt) too large: " + check.message +
+                                " (reduce --dt or pass --force)");
   out << "discsim disc run: FD " << o.fillPercent << " %, AI " << o.inclinationDeg << " deg, RS "
       << o.speedRpm << " rpm, " << world->particles().size() << " beads (phi " << o.solidFraction
       << "), rolling model " << o.rollingModel << "\n"
