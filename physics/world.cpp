@@ -26,7 +26,6 @@ World::World(const MaterialSet& materials, const WorldSettings& settings)
   if (!(settings_.skin > 0.0)) throw std::invalid_argument("skin must be > 0 m");
   pp_ = makePairParams(materials_.particle, materials_.particle, materials_.particleParticle);
   pw_ = makePairParams(materials_.particle, materials_.wall, materials_.particleWall);
-  pPlate_ = pp_;
   switch (settings_.rollingModel) {
     case rolling::Model::Edem:
       computeForcesFn_ = &World::computeForces<rolling::Model::Edem>;
@@ -335,7 +334,7 @@ void World::computeForces() {
   // Plane walls.
   for (std::size_t w = 0; w < planes_.size(); ++w) {
     const PlaneWall& plane = planes_[w];
-    const PairParams& params = plane.particleMaterial ? pPlate_ : pw_;
+    const PairParams& params = plane.particleMaterial ? pp_ : pw_;
     for (std::size_t i = 0; i < n; ++i) {
       if (p.lost[i] || p.invMass[i] == 0.0) continue;
       const std::size_t slot = i * slots + kDiscFeatureCount + w;

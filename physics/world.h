@@ -97,7 +97,7 @@ class World {
 
   MaterialSet materials_;
   WorldSettings settings_;
-  PairParams pp_, pw_, pPlate_;
+  PairParams pp_, pw_;
   ParticleStore particles_;
   std::optional<DiscGeometry> disc_;
   std::vector<PlaneWall> planes_;
