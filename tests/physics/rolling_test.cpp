@@ -33,6 +33,22 @@ struct BeadOnPlane {
   double mass = 0.0;    ///< (unit: kg)
 };
 
+/// Largest displacement from `from` and largest |omega| of bead 0 over `seconds` of steps.
+struct Stillness {
+  double maxDisplacement = 0.0;  ///< (unit: m)
+  double maxOmega = 0.0;         ///< (unit: rad/s)
+};
+Stillness watchBead(World& w, const Eigen::Vector3d& from, double seconds) {
+  Stillness out;
+  const long steps = std::lround(seconds / w.settings().timeStep);
+  for (long s = 0; s < steps; ++s) {
+    w.step();
+    out.maxDisplacement = std::max(out.maxDisplacement, (w.particles().position[0] - from).norm());
+    out.maxOmega = std::max(out.maxOmega, w.particles().angularVelocity[0].norm());
+  }
+  return out;
+}
+
 BeadOnPlane restingBead(double rollingFriction, rolling::Model model) {
   BeadOnPlane b;
   b.materials = studyMeasuredSet();
@@ -209,13 +225,8 @@ TEST_P(RollingModels, BeadAtRestOnObliquePlaneStaysAtRest) {
   const Eigen::Vector3d x0 = point + (kBeadRadius - b.delta0) * n;
   w.particles().add(x0, kBeadRadius, b.materials.particle.density);
 
-  double maxDisp = 0.0, maxOmega = 0.0;
-  const long steps = std::lround(1.0 / b.settings.timeStep);
-  for (long s = 0; s < steps; ++s) {
-    w.step();
-    maxDisp = std::max(maxDisp, (w.particles().position[0] - x0).norm());
-    maxOmega = std::max(maxOmega, w.particles().angularVelocity[0].norm());
-  }
+  const Stillness still = watchBead(w, x0, 1.0);
+  const double maxDisp = still.maxDisplacement, maxOmega = still.maxOmega;
   std::printf(
       "[%s] at rest on an oblique plane, 1 s: max displacement %.3e m, max |omega| %.3e rad/s\n",
       modelName(GetParam()), maxDisp, maxOmega);
@@ -247,13 +258,8 @@ TEST_P(RollingModels, RollingFrictionHoldsBeadOnGentleSlope) {
 
   w.advance(0.5);  // elastic transient
   const Eigen::Vector3d x1 = w.particles().position[0];
-  double maxDrift = 0.0, maxOmega = 0.0;
-  const long steps = std::lround(1.0 / b.settings.timeStep);
-  for (long s = 0; s < steps; ++s) {
-    w.step();
-    maxDrift = std::max(maxDrift, (w.particles().position[0] - x1).norm());
-    maxOmega = std::max(maxOmega, w.particles().angularVelocity[0].norm());
-  }
+  const Stillness still = watchBead(w, x1, 1.0);
+  const double maxDrift = still.maxDisplacement, maxOmega = still.maxOmega;
   std::printf(
       "[%s] slope tan = mu_R/2: offset after 0.5 s %.3e m, drift 0.5-1.5 s %.3e m, "
       "max |omega| 0.5-1.5 s %.3e rad/s\n",
