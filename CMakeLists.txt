@@ -56,13 +56,28 @@ add_library(discsim_physics STATIC
   physics/calibration.cpp)
 target_link_libraries(discsim_physics PUBLIC discsim_contact PRIVATE PkgConfig::BULLET)
 
-add_executable(discsim app/main.cpp app/disc_run.cpp)
-target_include_directories(discsim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
-target_link_libraries(discsim PRIVATE discsim_physics CLI11::CLI11)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
 
-add_executable(bench_disc bench/bench_disc.cpp app/disc_run.cpp)
-target_include_directories(bench_disc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
-target_link_libraries(bench_disc PRIVATE discsim_physics CLI11::CLI11)
+# regimes: analysis of simulation state and images (reads state, never the integrator).
+file(GLOB REGIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/regimes/*.cpp)
+add_library(discsim_regimes STATIC ${REGIME_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/physics/disc_geometry.h)
+target_link_libraries(discsim_regimes PUBLIC discsim_physics)
+set_target_properties(discsim_regimes PROPERTIES LINKER_LANGUAGE CXX)
+
+# app: case files, runs, outputs, the command line's pieces (everything in app/ but main.cpp).
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+list(REMOVE_ITEM APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
+add_library(discsim_app STATIC ${APP_SOURCES})
+target_include_directories(discsim_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
+target_link_libraries(discsim_app PUBLIC discsim_regimes discsim_physics CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(discsim_app PUBLIC tomlplusplus::tomlplusplus)
+
+add_executable(discsim app/main.cpp)
+target_link_libraries(discsim PRIVATE discsim_app)
+
+add_executable(bench_disc bench/bench_disc.cpp)
+target_link_libraries(bench_disc PRIVATE discsim_app)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -49,6 +49,7 @@ class DiscGeometry {
   double spinAngle() const { return spinAngle_; }
   double angularSpeed() const { return spec_.angularSpeed; }
   void setAngularSpeed(double omega) { spec_.angularSpeed = omega; }
+  void setSpinAngle(double angle) { spinAngle_ = angle; }
   /// Advances the spin angle by Omega dt.
   void advance(double dt) { spinAngle_ += spec_.angularSpeed * dt; }
 

@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <istream>
+#include <ostream>
 #include <stdexcept>
 
 #include "physics/broadphase_bullet.h"
@@ -56,6 +59,136 @@ int World::addPlane(const PlaneWall& plane) {
 }
 
 void World::invalidateNeighbors() { neighborsStale_ = true; }
+
+std::vector<int> World::contactCounts() const {
+  const std::size_t n = particles_.size();
+  std::vector<int> count(n, 0);
+  for (std::size_t i = 0; i + 1 < neighbors_.rowStart.size() && i < n; ++i)
+    for (int k = neighbors_.rowStart[i]; k < neighbors_.rowStart[i + 1]; ++k)
+      if (neighbors_.touching[k]) {
+        ++count[i];
+        ++count[static_cast<std::size_t>(neighbors_.partner[k])];
+      }
+  const std::size_t slots = wallSlots();
+  for (std::size_t i = 0; i < n && (i + 1) * slots <= wallTouching_.size(); ++i)
+    for (std::size_t s = 0; s < slots; ++s) count[i] += wallTouching_[i * slots + s];
+  return count;
+}
+
+namespace {
+constexpr std::uint64_t kStateMagic = 0x31657461745344ULL;  // "DSstate1"
+
+template <class T>
+void writeRaw(std::ostream& out, const T& value) {
+  out.write(reinterpret_cast<const char*>(&value), sizeof(T));
+}
+template <class T>
+void readRaw(std::istream& in, T& value) {
+  in.read(reinterpret_cast<char*>(&value), sizeof(T));
+  if (!in) throw std::runtime_error("state file truncated");
+}
+template <class T>
+void writeVector(std::ostream& out, const std::vector<T>& v) {
+  writeRaw(out, static_cast<std::uint64_t>(v.size()));
+  out.write(reinterpret_cast<const char*>(v.data()),
+            static_cast<std::streamsize>(v.size() * sizeof(T)));
+}
+template <class T>
+void readVector(std::istream& in, std::vector<T>& v) {
+  std::uint64_t size = 0;
+  readRaw(in, size);
+  if (size > (1ULL << 34) / sizeof(T)) throw std::runtime_error("state file corrupt (array size)");
+  v.resize(size);
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(size * sizeof(T)));
+  if (!in) throw std::runtime_error("state file truncated");
+}
+}  // namespace
+
+void World::saveState(std::ostream& out) const {
+  const ParticleStore& p = particles_;
+  writeRaw(out, kStateMagic);
+  writeRaw(out, static_cast<std::uint64_t>(p.size()));
+  writeRaw(out, static_cast<std::uint64_t>(wallSlots()));
+  writeVector(out, p.position);
+  writeVector(out, p.velocity);
+  writeVector(out, p.angularVelocity);
+  writeVector(out, p.force);
+  writeVector(out, p.torque);
+  writeVector(out, p.radius);
+  writeVector(out, p.mass);
+  writeVector(out, p.invMass);
+  writeVector(out, p.inertia);
+  writeVector(out, p.invInertia);
+  writeVector(out, p.rollingBudget);
+  writeVector(out, p.lost);
+  writeVector(out, neighbors_.rowStart);
+  writeVector(out, neighbors_.partner);
+  writeVector(out, neighbors_.history);
+  writeVector(out, neighbors_.touching);
+  writeVector(out, discBeads_);
+  writeVector(out, positionAtBuild_);
+  writeVector(out, wallHistory_);
+  writeVector(out, wallTouching_);
+  writeRaw(out, maxDisplacement2_);
+  writeRaw(out, settings_.gravity);
+  writeRaw(out, disc_ ? disc_->spinAngle() : 0.0);
+  writeRaw(out, disc_ ? disc_->angularSpeed() : 0.0);
+  writeRaw(out, diag_);
+  writeRaw(out, static_cast<std::uint8_t>(prepared_ && !neighborsStale_));
+  writeRaw(out, kStateMagic);
+}
+
+void World::loadState(std::istream& in) {
+  ParticleStore& p = particles_;
+  std::uint64_t magic = 0, n = 0, slots = 0;
+  readRaw(in, magic);
+  if (magic != kStateMagic) throw std::runtime_error("not a discsim state file");
+  readRaw(in, n);
+  readRaw(in, slots);
+  if (slots != wallSlots())
+    throw std::runtime_error("state file was written for a different set of walls");
+  readVector(in, p.position);
+  readVector(in, p.velocity);
+  readVector(in, p.angularVelocity);
+  readVector(in, p.force);
+  readVector(in, p.torque);
+  readVector(in, p.radius);
+  readVector(in, p.mass);
+  readVector(in, p.invMass);
+  readVector(in, p.inertia);
+  readVector(in, p.invInertia);
+  readVector(in, p.rollingBudget);
+  readVector(in, p.lost);
+  readVector(in, neighbors_.rowStart);
+  readVector(in, neighbors_.partner);
+  readVector(in, neighbors_.history);
+  readVector(in, neighbors_.touching);
+  readVector(in, discBeads_);
+  readVector(in, positionAtBuild_);
+  readVector(in, wallHistory_);
+  readVector(in, wallTouching_);
+  readRaw(in, maxDisplacement2_);
+  readRaw(in, settings_.gravity);
+  double spin = 0.0, omega = 0.0;
+  readRaw(in, spin);
+  readRaw(in, omega);
+  readRaw(in, diag_);
+  std::uint8_t listValid = 0;
+  readRaw(in, listValid);
+  readRaw(in, magic);
+  if (magic != kStateMagic) throw std::runtime_error("state file corrupt (trailer)");
+  if (p.position.size() != n || wallTouching_.size() != n * slots)
+    throw std::runtime_error("state file corrupt (sizes)");
+  if (disc_) {
+    disc_->setSpinAngle(spin);
+    disc_->setAngularSpeed(omega);
+    broadphase_->setDiscPose(disc_->bodyRotation(), disc_->spec().origin);
+  }
+  // Forces of the last step are restored with the rest, so nothing is recomputed (that would
+  // advance the contact springs a second time); the list is valid for positionAtBuild_.
+  prepared_ = true;
+  neighborsStale_ = listValid == 0;
+}
 
 TimeStepCheck World::timeStepCheck() const {
   double rMin = 0.0;

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <iosfwd>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -81,6 +82,16 @@ class World {
   const std::vector<std::pair<int, int>>& broadphasePairs() const { return rawPairs_; }
   /// Forces the neighbour list to be rebuilt now (e.g. after moving beads by hand).
   void invalidateNeighbors();
+
+  /// Contacts of each bead (particle-particle + wall) at the last step.       (N)
+  std::vector<int> contactCounts() const;
+
+  /// Writes the whole mutable state (beads, forces, contact histories, neighbour list, pan spin,
+  /// gravity, diagnostics) as raw doubles. A world built with the same model (materials,
+  /// settings, pan, planes) that loads it continues bit for bit as the original would have.
+  void saveState(std::ostream& out) const;
+  /// Reads what saveState wrote; throws std::runtime_error on a truncated or foreign stream.
+  void loadState(std::istream& in);
 
  private:
   template <rolling::Model kRolling>

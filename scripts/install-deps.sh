@@ -7,6 +7,9 @@ packages=(
   libeigen3-dev      # vectors and matrices
   libgtest-dev       # tests
   libcli11-dev       # command line
+  libtomlplusplus-dev  # case files
+  nlohmann-json3-dev # results (summary.json)
+  python3-vtk9       # tests only: read VTU snapshots back
   clang-format       # the checked-in .clang-format, checked by scripts/check-format.sh
 )
 missing=()
