@@ -1,121 +1,511 @@
 // SPDX-License-Identifier: MIT
 #include "disc_run.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <ostream>
-#include <stdexcept>
+#include <sstream>
 
+#include "atomic_file.h"
 #include "contact_model/registry.h"
+#include "regimes/departure_angle.h"
+#include "regimes/velocity_profile.h"
+#include "vtu_writer.h"
 
 namespace discsim {
 
-namespace {
-void requireRange(double value, double lo, double hi, bool loOpen, const char* name,
-                  const char* unit) {
-  const bool okLo = loOpen ? value > lo : value >= lo;
-  if (!(okLo && value <= hi)) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "%s = %g %s is out of range; valid: %s%g, %g] %s", name, value,
-                  unit, loOpen ? "(" : "[", lo, hi, unit);
-    throw std::invalid_argument(buf);
-  }
+namespace fs = std::filesystem;
+
+fs::path partialDir(const fs::path& out) {
+  fs::path p = out;
+  if (p.filename().empty()) p = p.parent_path();
+  return p.string() + ".partial";
 }
 
-std::string line(const World& w, double wallSeconds, long stepsDone) {
-  const StepDiagnostics& d = w.diagnostics();
-  const double n = static_cast<double>(w.particles().size());
-  char buf[400];
-  std::snprintf(buf, sizeof buf,
-                "t=%7.3f s  KE=%9.3e J  PE=%9.3e J  pp/bead=%5.2f  pw=%5d  maxOverlap=%6.3f%%d  "
-                "maxF=%7.3f N  lost=%d  nan=%d  pairs/bead=%5.2f  %.2f M p-steps/s",
-                d.time, d.kineticEnergy, d.potentialEnergy, d.contactsPP / n, d.contactsPW,
-                100.0 * d.maxOverlapRatio, d.maxForcePP, d.beadsLost, d.nonFinite,
-                d.candidatePairsPerBead,
-                wallSeconds > 0 ? 1e-6 * n * stepsDone / wallSeconds : 0.0);
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr std::uint64_t kCheckpointMagic = 0x316b63705344ULL;  // "DSpck1"
+
+/// One response sample of the spinning phase (every output.sample_interval_s).
+struct BlockSample {
+  double time;             ///< since the pan started (unit: s)
+  double contactsPerBead;  ///< pp contacts / beads
+  double centroidHeight;   ///< world z of the bed's centroid above the base centre (unit: m)
+};
+
+/// Everything of the driver that a checkpoint must restore besides the World.
+struct RunState {
+  long spinStep = 0;        ///< steps done with the pan spinning
+  double settleTime = 0.0;  ///< (unit: s)
+  double spinStart = 0.0;   ///< world time when the pan started (unit: s)
+  double fcMax = 0.0;       ///< largest pp contact force so far (unit: N)
+  double fcMaxTime = 0.0;   ///< its time since the pan started (unit: s)
+  Eigen::Vector3d fcMaxPoint = Eigen::Vector3d::Zero();  ///< its contact point (unit: m)
+  double fcMaxWall = 0.0;                                ///< largest pw contact force (unit: N)
+  long windowSamples = 0;                                ///< snapshots appended to samples.bin
+  std::uint64_t timeseriesBytes = 0;
+  std::uint64_t samplesBytes = 0;
+  double wallSecondsBefore = 0.0;  ///< wall time of earlier sessions of this run (unit: s)
+  long snapshots = 0;
+  std::vector<BlockSample> blocks;
+};
+
+template <class T>
+void put(std::ostream& out, const T& v) {
+  out.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <class T>
+void get(std::istream& in, T& v) {
+  in.read(reinterpret_cast<char*>(&v), sizeof(T));
+  if (!in) throw std::runtime_error("checkpoint truncated");
+}
+
+void saveRunState(std::ostream& out, const RunState& s) {
+  put(out, kCheckpointMagic);
+  put(out, s.spinStep);
+  put(out, s.settleTime);
+  put(out, s.spinStart);
+  put(out, s.fcMax);
+  put(out, s.fcMaxTime);
+  put(out, s.fcMaxPoint);
+  put(out, s.fcMaxWall);
+  put(out, s.windowSamples);
+  put(out, s.timeseriesBytes);
+  put(out, s.samplesBytes);
+  put(out, s.wallSecondsBefore);
+  put(out, s.snapshots);
+  put(out, static_cast<std::uint64_t>(s.blocks.size()));
+  out.write(reinterpret_cast<const char*>(s.blocks.data()),
+            static_cast<std::streamsize>(s.blocks.size() * sizeof(BlockSample)));
+}
+
+void loadRunState(std::istream& in, RunState& s) {
+  std::uint64_t magic = 0, blocks = 0;
+  get(in, magic);
+  if (magic != kCheckpointMagic) throw std::runtime_error("not a discsim checkpoint");
+  get(in, s.spinStep);
+  get(in, s.settleTime);
+  get(in, s.spinStart);
+  get(in, s.fcMax);
+  get(in, s.fcMaxTime);
+  get(in, s.fcMaxPoint);
+  get(in, s.fcMaxWall);
+  get(in, s.windowSamples);
+  get(in, s.timeseriesBytes);
+  get(in, s.samplesBytes);
+  get(in, s.wallSecondsBefore);
+  get(in, s.snapshots);
+  get(in, blocks);
+  if (blocks > (1u << 28)) throw std::runtime_error("checkpoint corrupt");
+  s.blocks.resize(blocks);
+  in.read(reinterpret_cast<char*>(s.blocks.data()),
+          static_cast<std::streamsize>(blocks * sizeof(BlockSample)));
+  if (!in) throw std::runtime_error("checkpoint truncated");
+}
+
+/// Console and log.txt at once.
+class Log {
+ public:
+  Log(std::ostream& console, const fs::path& file, bool append)
+      : console_(console), file_(file, append ? std::ios::app : std::ios::trunc) {}
+  void operator()(const std::string& text) {
+    console_ << text << "\n" << std::flush;
+    file_ << text << "\n" << std::flush;
+  }
+
+ private:
+  std::ostream& console_;
+  std::ofstream file_;
+};
+
+std::string format(const char* fmt, auto... args) {
+  char buf[1024];
+  std::snprintf(buf, sizeof buf, fmt, args...);
   return buf;
 }
-}  // namespace
 
-DiscCase toDiscCase(const RunOptions& o) {
-  requireRange(o.fillPercent, 0.0, 50.0, true, "fill degree (--fd)", "%");
-  requireRange(o.inclinationDeg, 0.0, 90.0, true, "inclination (--ai)", "deg");
-  requireRange(o.speedRpm, 0.0, 200.0, false, "speed (--rs)", "rpm");
-  requireRange(o.spinTime, 0.0, 1.0e5, false, "spin time (--time)", "s");
-  requireRange(o.timeStep, 0.0, 1.0e-2, true, "time step (--dt)", "s");
-  requireRange(o.solidFraction, 0.0, 0.74, true, "solid fraction (--phi)", "");
-  DiscCase c;
-  c.fillFraction = o.fillPercent / 100.0;
-  c.disc.inclination = o.inclinationDeg * std::numbers::pi / 180.0;
-  c.spinSpeed = o.speedRpm * 2.0 * std::numbers::pi / 60.0;
-  c.solidFraction = o.solidFraction;
-  c.world.timeStep = o.timeStep;
-  c.world.forceTimeStep = o.forceTimeStep;
-  c.world.rollingModel = parseRollingModel(o.rollingModel);
-  c.seed = o.seed;
-  return c;
+double centroidHeight(const World& w) {
+  const ParticleStore& p = w.particles();
+  double sum = 0.0;
+  long n = 0;
+  const double z0 = w.disc()->spec().origin.z();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.lost[i]) sum += p.position[i].z() - z0, ++n;
+  return n > 0 ? sum / static_cast<double>(n) : 0.0;
 }
 
-int runDisc(const RunOptions& o, std::ostream& out) {
-  const DiscCase c = toDiscCase(o);
+long activeBeads(const World& w) {
+  long n = 0;
+  for (auto l : w.particles().lost) n += l ? 0 : 1;
+  return n;
+}
+
+const char* kTimeseriesHeader =
+    "time_s,phase,kinetic_energy_J,potential_energy_J,contacts_pp,contacts_pw,contacts_per_bead,"
+    "max_force_pp_N,max_force_pw_N,centroid_height_m,max_overlap_ratio,beads_lost\n";
+
+std::string timeseriesRow(const World& w, const char* phase) {
+  const StepDiagnostics& d = w.diagnostics();
+  const double n = static_cast<double>(std::max(1L, activeBeads(w)));
+  return format("%.6f,%s,%.9e,%.9e,%d,%d,%.6f,%.9e,%.9e,%.9e,%.6e,%d\n", d.time, phase,
+                d.kineticEnergy, d.potentialEnergy, d.contactsPP, d.contactsPW, d.contactsPP / n,
+                d.maxForcePP, d.maxForcePW, centroidHeight(w), d.maxOverlapRatio, d.beadsLost);
+}
+
+std::string duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  if (s >= 3600) return format("%ldh%02ldm", s / 3600, (s / 60) % 60);
+  if (s >= 60) return format("%ldm%02lds", s / 60, s % 60);
+  return format("%lds", s);
+}
+
+/// Steady state: the start of the earliest block (run.time_s / 10, at most 1 s) from which every
+/// block's mean contacts per bead is within 5 % and its mean centroid height within 1 mm of their
+/// means over the averaging window. NaN when even the last block fails.
+double steadyStateTime(const std::vector<BlockSample>& samples, double windowStart, double total) {
+  if (samples.empty()) return std::nan("");
+  double refC = 0.0, refZ = 0.0;
+  long nRef = 0;
+  for (const auto& s : samples)
+    if (s.time > windowStart + 1e-12) refC += s.contactsPerBead, refZ += s.centroidHeight, ++nRef;
+  if (nRef == 0) return std::nan("");
+  refC /= static_cast<double>(nRef);
+  refZ /= static_cast<double>(nRef);
+  const double block = std::min(1.0, total / 10.0);
+  const int blocks = static_cast<int>(std::ceil(total / block - 1e-9));
+  std::vector<double> sumC(blocks, 0.0), sumZ(blocks, 0.0);
+  std::vector<long> count(blocks, 0);
+  for (const auto& s : samples) {
+    const int b = std::min(blocks - 1, static_cast<int>((s.time - 1e-12) / block));
+    sumC[b] += s.contactsPerBead, sumZ[b] += s.centroidHeight, ++count[b];
+  }
+  double steady = std::nan("");
+  for (int b = blocks - 1; b >= 0; --b) {
+    if (count[b] == 0) continue;
+    const double c = sumC[b] / count[b], z = sumZ[b] / count[b];
+    if (std::abs(c - refC) <= 0.05 * std::abs(refC) && std::abs(z - refZ) <= 1.0e-3)
+      steady = b * block;
+    else
+      break;
+  }
+  return steady;
+}
+
+/// Appends one snapshot (time, lost flags, positions, velocities) to samples.bin.
+void appendSample(std::ofstream& out, const World& w) {
+  const ParticleStore& p = w.particles();
+  const double t = w.time();
+  const std::uint64_t n = p.size();
+  out.write(reinterpret_cast<const char*>(&t), sizeof t);
+  out.write(reinterpret_cast<const char*>(&n), sizeof n);
+  out.write(reinterpret_cast<const char*>(p.lost.data()), static_cast<std::streamsize>(n));
+  out.write(reinterpret_cast<const char*>(p.position.data()),
+            static_cast<std::streamsize>(n * sizeof(Eigen::Vector3d)));
+  out.write(reinterpret_cast<const char*>(p.velocity.data()),
+            static_cast<std::streamsize>(n * sizeof(Eigen::Vector3d)));
+}
+
+/// Feeds every stored window sample to the regime estimators.
+void analyseSamples(const fs::path& file, const std::vector<double>& radius,
+                    DepartureAngleEstimator& departure, VelocityProfileEstimator& profile) {
+  std::ifstream in(file, std::ios::binary);
+  std::vector<std::uint8_t> lost;
+  std::vector<Eigen::Vector3d> position, velocity;
+  while (true) {
+    double t = 0.0;
+    std::uint64_t n = 0;
+    if (!in.read(reinterpret_cast<char*>(&t), sizeof t)) break;
+    if (!in.read(reinterpret_cast<char*>(&n), sizeof n)) break;
+    lost.resize(n);
+    position.resize(n);
+    velocity.resize(n);
+    in.read(reinterpret_cast<char*>(lost.data()), static_cast<std::streamsize>(n));
+    in.read(reinterpret_cast<char*>(position.data()),
+            static_cast<std::streamsize>(n * sizeof(Eigen::Vector3d)));
+    in.read(reinterpret_cast<char*>(velocity.data()),
+            static_cast<std::streamsize>(n * sizeof(Eigen::Vector3d)));
+    if (!in) break;
+    const BedSnapshot snap{position, velocity, radius, lost};
+    departure.add(snap);
+    profile.add(snap);
+  }
+}
+
+nlohmann::json numberOrNull(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
+}
+
+}  // namespace
+
+int runCase(const RunRequest& request, std::ostream& console) {
+  const auto wallStart = Clock::now();
+  auto wallNow = [&] { return std::chrono::duration<double>(Clock::now() - wallStart).count(); };
+  CaseConfig config = request.config;
+  const fs::path out = request.out;
+  const fs::path work = partialDir(out);
+  const fs::path checkpointFile = work / "checkpoint.bin";
+
+  // Where the run lives, and what it resumes.
+  bool resumed = false;
+  if (request.resume) {
+    if (fs::exists(out / "summary.json") && !fs::exists(work))
+      throw InputError("--resume " + out.string() + ": that run is already complete");
+    if (!fs::exists(work / "case.toml"))
+      throw InputError("--resume " + out.string() + ": no unfinished run there (" +
+                       (work / "case.toml").string() + " not found)");
+    config = CaseConfig();
+    config.loadFile(work / "case.toml");
+    resumed = fs::exists(checkpointFile);
+  } else {
+    if (fs::exists(out)) throw InputError("output directory " + out.string() + " already exists");
+    if (fs::exists(work))
+      throw InputError(work.string() + " holds an unfinished run: continue it with --resume " +
+                       out.string() + " or remove it");
+  }
+  const DiscCase c = config.toDiscCase();  // validates
+  if (!resumed) {
+    fs::remove_all(work);
+    fs::create_directories(work / "vtu");
+    writeFileAtomically(work / "case.toml", [&](std::ostream& o) { o << config.toToml(); });
+  }
+  Log log(console, work / "log.txt", resumed);
+
+  const double dt = c.world.timeStep;
+  const double spinTime = config.number("run.time_s");
+  const double window = config.number("run.window_s");
+  const long totalSteps = std::lround(spinTime / dt);
+  auto every = [&](const char* key) {
+    const double interval = config.number(key);
+    return interval > 0.0 ? std::max(1L, std::lround(interval / dt)) : 0L;
+  };
+  const long sampleSteps = every("output.sample_interval_s");
+  const long seriesSteps = every("output.timeseries_interval_s");
+  const long snapshotSteps = every("output.snapshot_interval_s");
+  const long checkpointSteps = every("output.checkpoint_interval_s");
+  const long windowStartStep = totalSteps - std::lround(window / dt);
+
   auto world = makeDiscWorld(c);
-  const TimeStepCheck check = world->timeStepCheck();
-  if (!check.ok && !o.forceTimeStep)
-    throw std::invalid_argument("time step (--dt) too large: " + check.message +
-                                " (reduce --dt or pass --force)");
-  out << "discsim disc run: FD " << o.fillPercent << " %, AI " << o.inclinationDeg << " deg, RS "
-      << o.speedRpm << " rpm, " << world->particles().size() << " beads (phi " << o.solidFraction
-      << "), rolling model " << o.rollingModel << "\n"
-      << "time step: " << check.message << "\n";
-  const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  double nextReport = 0.0;
-  auto report = [&](const World& w) {
-    if (w.time() + 1e-12 >= nextReport) {
-      out << line(w, elapsed(), w.diagnostics().step) << "\n" << std::flush;
-      nextReport = w.time() + o.reportEvery;
-    }
-  };
-  out << "settling with the pan at rest...\n";
-  const double settle = settleBed(*world, c, report);
-  {
+  const long beads = static_cast<long>(world->particles().size());
+  RunState state;
+  std::vector<std::pair<double, std::string>> snapshots;
+  auto snapshotName = [](long k) { return format("vtu/snapshot_%05ld.vtu", k); };
+
+  if (resumed) {
+    std::ifstream in(checkpointFile, std::ios::binary);
+    loadRunState(in, state);
+    world->loadState(in);
+    fs::resize_file(work / "timeseries.csv", state.timeseriesBytes);
+    if (fs::exists(work / "samples.bin")) fs::resize_file(work / "samples.bin", state.samplesBytes);
+    log(format("resumed from %s at t = %.4f s (%ld of %ld spinning steps done)",
+               checkpointFile.c_str(), world->time(), state.spinStep, totalSteps));
+  } else {
+    log(format("discsim run -> %s", out.c_str()));
+    log(format("case: FD %g %%, AI %g deg, RS %g rpm, %g s spinning (window %g s), rolling %s",
+               config.number("run.fill_degree_percent"), config.number("run.inclination_deg"),
+               config.number("run.speed_rpm"), spinTime, window,
+               config.text("run.rolling_model").c_str()));
+    log(format("beads: %ld (FD %g %% of the pan volume at bulk solid fraction %g, d = %g mm)",
+               beads, config.number("run.fill_degree_percent"), c.solidFraction,
+               1e3 * c.beadDiameter));
+    log("time step: " + world->timeStepCheck().message);
+    std::ofstream series(work / "timeseries.csv", std::ios::trunc);
+    series << kTimeseriesHeader;
+    log("settling with the pan at rest...");
+    state.settleTime =
+        settleBed(*world, c, [&](const World& w) { series << timeseriesRow(w, "settle"); });
     const StepDiagnostics& d = world->diagnostics();
-    char buf[400];
-    std::snprintf(
-        buf, sizeof buf,
-        "settled after %.2f s. Candidate pairs in the settled bed: %.2f per bead in the "
-        "Verlet list (each pair once; %.1f neighbours per bead), %.2f per bead in Bullet's "
-        "pair cache (%.1f AABB neighbours per bead); max overlap %.3f %% d\n",
-        settle, d.candidatePairsPerBead, 2 * d.candidatePairsPerBead, d.cachePairsPerBead,
-        2 * d.cachePairsPerBead, 100.0 * d.maxOverlapRatio);
-    out << buf;
+    log(
+        format("settled in %.2f s: KE %.3e J, %.2f pp contacts per bead, candidate pairs %.2f per "
+               "bead (%.1f neighbours), Bullet pair cache %.2f per bead, max overlap %.3f %% d",
+               state.settleTime, d.kineticEnergy, d.contactsPP / static_cast<double>(beads),
+               d.candidatePairsPerBead, 2 * d.candidatePairsPerBead, d.cachePairsPerBead,
+               100 * d.maxOverlapRatio));
+    series.flush();
+    state.timeseriesBytes = static_cast<std::uint64_t>(fs::file_size(work / "timeseries.csv"));
+    log(format("spinning at %g rpm for %g s (%ld steps)...", config.number("run.speed_rpm"),
+               spinTime, totalSteps));
   }
+  if (!resumed) state.spinStart = world->time();
   world->disc()->setAngularSpeed(c.spinSpeed);
-  out << "spinning at " << o.speedRpm << " rpm for " << o.spinTime << " s...\n";
-  const long steps = std::lround(o.spinTime / c.world.timeStep);
-  const long stepsPerReport = std::max(1L, std::lround(o.reportEvery / c.world.timeStep));
-  for (long s = 1; s <= steps; ++s) {
+  const double spinStart = state.spinStart;
+  for (long k = 0; k < state.snapshots; ++k)
+    snapshots.emplace_back(spinStart + (k + 1) * snapshotSteps * dt, snapshotName(k));
+
+  std::ofstream series(work / "timeseries.csv", std::ios::app);
+  std::ofstream samples(work / "samples.bin", std::ios::app | std::ios::binary);
+  const bool tty = isatty(2);
+  double nextProgress = 1.0;  // the first line once the rate means something
+  const long stepsAtStart = state.spinStep;
+  int exitCode = 0;
+
+  for (long& k = state.spinStep; k < totalSteps;) {
     world->step();
-    if (s % stepsPerReport == 0 || s == steps)
-      out << line(*world, elapsed(), world->diagnostics().step) << "\n" << std::flush;
+    ++k;
+    const StepDiagnostics& d = world->diagnostics();
+    if (d.maxForcePP > state.fcMax) {
+      state.fcMax = d.maxForcePP;
+      state.fcMaxTime = world->time() - spinStart;
+      state.fcMaxPoint = d.maxForcePPPoint;
+    }
+    state.fcMaxWall = std::max(state.fcMaxWall, d.maxForcePW);
+    if (seriesSteps && k % seriesSteps == 0) series << timeseriesRow(*world, "spin");
+    if (sampleSteps && k % sampleSteps == 0) {
+      state.blocks.push_back({world->time() - spinStart,
+                              d.contactsPP / static_cast<double>(std::max(1L, activeBeads(*world))),
+                              centroidHeight(*world)});
+      if (k > windowStartStep) {
+        appendSample(samples, *world);
+        ++state.windowSamples;
+      }
+    }
+    if (snapshotSteps && k % snapshotSteps == 0) {
+      const std::string name = snapshotName(state.snapshots++);
+      writeVtu(work / name, *world);
+      snapshots.emplace_back(world->time(), name);
+    }
+    if ((checkpointSteps && k % checkpointSteps == 0) || k == totalSteps) {
+      series.flush();
+      samples.flush();
+      state.timeseriesBytes = static_cast<std::uint64_t>(fs::file_size(work / "timeseries.csv"));
+      state.samplesBytes = static_cast<std::uint64_t>(fs::file_size(work / "samples.bin"));
+      const double wallSoFar = state.wallSecondsBefore;
+      state.wallSecondsBefore = wallSoFar + wallNow();
+      writeFileAtomically(checkpointFile, [&](std::ostream& o) {
+        saveRunState(o, state);
+        world->saveState(o);
+      });
+      state.wallSecondsBefore = wallSoFar;
+    }
+    const double wall = wallNow();
+    if (request.progress && (wall >= nextProgress || k == totalSteps)) {
+      const double rate = (k - stepsAtStart) / std::max(wall, 1e-9);
+      const std::string line = format(
+          "  t %7.2f / %.2f s  ETA %s  %.2f M particle-steps/s  KE %.2e J  pp/bead %.2f  "
+          "lost %d",
+          k * dt, spinTime, duration((totalSteps - k) / rate).c_str(),
+          1e-6 * rate * static_cast<double>(beads), d.kineticEnergy,
+          d.contactsPP / static_cast<double>(beads), d.beadsLost);
+      if (tty)
+        std::fprintf(stderr, "\r%s\033[K%s", line.c_str(), k == totalSteps ? "\n" : "");
+      else
+        std::fprintf(stderr, "%s\n", line.c_str());
+      nextProgress = wall + (tty ? 0.5 : 30.0);
+    }
+    if (request.stopAfterWallSeconds > 0.0 && wall > request.stopAfterWallSeconds &&
+        k < totalSteps) {
+      log(format("stopped at t = %.4f s on request (resume with --resume %s)", world->time(),
+                 out.c_str()));
+      return 3;
+    }
   }
+  series.close();
+  samples.close();
+
+  // Responses.
   const StepDiagnostics& d = world->diagnostics();
-  const double total = d.broadphaseSeconds + d.forceSeconds + d.integrationSeconds;
-  char buf[400];
-  std::snprintf(
-      buf, sizeof buf,
-      "done: %ld steps, wall %.1f s; time split broadphase %.0f%%, forces %.0f%%, "
-      "integration %.0f%%; %ld list builds (every %.1f steps); max overlap ever %.3f %% d\n",
-      d.step, elapsed(), 100 * d.broadphaseSeconds / total, 100 * d.forceSeconds / total,
-      100 * d.integrationSeconds / total, d.listBuilds,
-      static_cast<double>(d.step) / static_cast<double>(std::max(1L, d.listBuilds)),
-      100.0 * d.maxOverlapRatioEver);
-  out << buf;
-  return (d.nonFinite == 0 && d.beadsLost == 0) ? 0 : 1;
+  const double windowStart = spinTime - window;
+  double contactSum = 0.0;
+  long contactCount = 0;
+  for (const auto& s : state.blocks)
+    if (s.time > windowStart + 1e-12) contactSum += s.contactsPerBead, ++contactCount;
+  const double contactsPerBead = contactCount ? contactSum / contactCount : std::nan("");
+  const double steady = steadyStateTime(state.blocks, windowStart, spinTime);
+  std::vector<std::string> warnings;
+  if (!std::isfinite(steady))
+    warnings.push_back("no steady state detected: the bed height or contact count still drifts");
+  else if (steady > windowStart)
+    warnings.push_back(
+        format("the averaging window starts at %.2f s, before the steady state "
+               "(%.2f s): lengthen run.time_s",
+               windowStart, steady));
+  DepartureAngleEstimator departure(world->disc()->spec());
+  VelocityProfileEstimator profile(world->disc()->spec());
+  analyseSamples(work / "samples.bin", world->particles().radius, departure, profile);
+  const auto angle = departure.result();
+  const auto prof = profile.result();
+  const double wallTotal = state.wallSecondsBefore + wallNow();
+
+  nlohmann::json j;
+  j["beads"] = beads;
+  j["fill_degree_percent"] = config.number("run.fill_degree_percent");
+  j["inclination_deg"] = config.number("run.inclination_deg");
+  j["speed_rpm"] = config.number("run.speed_rpm");
+  j["rolling_model"] = config.text("run.rolling_model");
+  j["solid_fraction"] = c.solidFraction;
+  j["settle_time_s"] = state.settleTime;
+  j["sim_time_s"] = spinTime;
+  j["window_s"] = window;
+  j["steady_state_time_s"] = numberOrNull(steady);
+  j["contacts_per_bead"] = numberOrNull(contactsPerBead);
+  j["coordination_number"] = numberOrNull(2.0 * contactsPerBead);
+  j["fc_max_N"] = state.fcMax;
+  j["fc_max_time_s"] = state.fcMaxTime;
+  j["fc_max_position_m"] = {state.fcMaxPoint.x(), state.fcMaxPoint.y(), state.fcMaxPoint.z()};
+  const Eigen::Vector3d fcPan = world->disc()->toPan(state.fcMaxPoint);
+  j["fc_max_position_pan_m"] = {fcPan.x(), fcPan.y(), fcPan.z()};
+  j["fc_max_wall_N"] = state.fcMaxWall;
+  j["centrifuging"] = angle.centrifuging;
+  j["departure_angle_deg"] = numberOrNull(angle.departureFromLowestDeg);
+  j["departure_angle_from_horizontal_deg"] = numberOrNull(angle.departureFromHorizontalDeg);
+  j["passive_layer_m"] = prof.found ? nlohmann::json(prof.passiveLayer_m) : nlohmann::json();
+  j["active_layer_m"] = prof.found ? nlohmann::json(prof.activeLayer_m) : nlohmann::json();
+  nlohmann::json points = nlohmann::json::array();
+  for (const auto& p : prof.profile)
+    points.push_back({{"distance_from_rim_m", p.distanceFromRim_m},
+                      {"streamwise_velocity_mps", p.streamwiseVelocity_mps},
+                      {"speed_mps", p.speed_mps}});
+  j["velocity_profile"] = points;
+  j["window_samples"] = state.windowSamples;
+  j["beads_lost"] = d.beadsLost;
+  j["non_finite"] = d.nonFinite;
+  j["max_overlap_ratio"] = d.maxOverlapRatioEver;
+  j["wall_time_s"] = wallTotal;
+  j["particle_steps_per_s"] =
+      static_cast<double>(beads) * static_cast<double>(d.step) / std::max(wallTotal, 1e-9);
+  j["warnings"] = warnings;
+
+  writeFileAtomically(work / "summary.json", [&](std::ostream& o) { o << j.dump(2) << "\n"; });
+  writeFileAtomically(work / "velocity_profile.csv", [&](std::ostream& o) { prof.toCsv(o); });
+  if (!snapshots.empty()) writePvd(work / "snapshots.pvd", snapshots);
+  fs::remove(work / "samples.bin");
+  fs::remove(checkpointFile);
+
+  log(format("contacts per bead %.3f (coordination number %.3f), steady state at %s s",
+             contactsPerBead, 2 * contactsPerBead,
+             std::isfinite(steady) ? format("%.2f", steady).c_str() : "-"));
+  log(format("largest pp contact force %.4f N at t = %.3f s, largest wall force %.4f N",
+             state.fcMax, state.fcMaxTime, state.fcMaxWall));
+  if (angle.centrifuging)
+    log("departure angle: none, the bed does not leave the rim (centrifuging)");
+  else
+    log(
+        format("departure angle %.1f deg from the lowest point of the rim (%.1f deg from the "
+               "horizontal)",
+               angle.departureFromLowestDeg, angle.departureFromHorizontalDeg));
+  if (prof.found)
+    log(format("passive layer %.1f mm, active layer %.1f mm", 1e3 * prof.passiveLayer_m,
+               1e3 * prof.activeLayer_m));
+  log(format("beads lost %d, max overlap %.3f %% d, wall time %s, %.2f M particle-steps/s",
+             d.beadsLost, 100 * d.maxOverlapRatioEver, duration(wallTotal).c_str(),
+             1e-6 * j["particle_steps_per_s"].get<double>()));
+  for (const auto& w : warnings) log("warning: " + w);
+  if (d.beadsLost > 0 || d.nonFinite > 0) exitCode = 1;
+
+  // Complete: the directory takes its final name.
+  fs::rename(work, out);
+  console << "results in " << out.string()
+          << "/ (summary.json, timeseries.csv, velocity_profile.csv, "
+          << "vtu/, case.toml, log.txt)\n";
+  return exitCode;
 }
 
 }  // namespace discsim

@@ -1,50 +1,137 @@
 // SPDX-License-Identifier: MIT
 // discsim: DEM simulator of rotating disc (pan) granulators.
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <ctime>
 #include <iostream>
 #include <stdexcept>
 
+#include "case_file.h"
 #include "contact_model/registry.h"
 #include "disc_run.h"
+#include "liggghts_export.h"
+#include "physics/calibration.h"
+
+namespace {
+
+using discsim::CaseConfig;
+using discsim::InputError;
+
+/// Options that set case keys, shared by the subcommands.
+struct CaseOptions {
+  std::string file;
+  std::vector<std::string> sets;
+  std::optional<double> fd, ai, rs, time, window, dt;
+  std::optional<long> seed;
+  std::optional<std::string> rolling;
+  bool force = false;
+
+  void add(CLI::App* app, bool withFile) {
+    if (withFile)
+      app->add_option("case", file,
+                      "case file (TOML); without one the study's centre point "
+                      "(FD 5 %, AI 50 deg, RS 20 rpm, measured parameters)");
+    app->add_option("--fd", fd, "filling degree, % of the pan volume (run.fill_degree_percent)");
+    app->add_option("--ai", ai, "inclination of the base, degrees (run.inclination_deg)");
+    app->add_option("--rs", rs, "rotational speed, rpm (run.speed_rpm)");
+    app->add_option("--time", time, "simulated time with the pan spinning, s (run.time_s)");
+    app->add_option("--window", window, "averaging window at the end of the run, s (run.window_s)");
+    app->add_option("--dt", dt, "time step, s (run.time_step_s)");
+    app->add_option("--seed", seed, "insertion seed (run.seed)");
+    app->add_option("--rolling", rolling,
+                    "rolling friction model: edem, cdt or epsd2 (run.rolling_model)");
+    app->add_flag("--force", force, "run even if the time step fails the stability check");
+    app->add_option("--set", sets, "set any case key: --set pp.restitution=0.5 (repeatable)");
+  }
+
+  CaseConfig resolve() const {
+    CaseConfig config;
+    if (!file.empty()) config.loadFile(file);
+    auto setNumber = [&](const char* key, const std::optional<double>& v) {
+      if (v) config.set(key, discsim::CaseValue(*v));
+    };
+    setNumber("run.fill_degree_percent", fd);
+    setNumber("run.inclination_deg", ai);
+    setNumber("run.speed_rpm", rs);
+    setNumber("run.time_s", time);
+    setNumber("run.time_step_s", dt);
+    if (window)
+      config.set("run.window_s", discsim::CaseValue(*window));
+    else if (time && config.number("run.window_s") > *time)  // a short run averages its last third
+      config.set("run.window_s", discsim::CaseValue(*time / 3.0));
+    if (seed) config.set("run.seed", discsim::CaseValue(*seed));
+    if (rolling) config.set("run.rolling_model", discsim::CaseValue(*rolling));
+    if (force) config.set("run.force_time_step", discsim::CaseValue(true));
+    for (const std::string& s : sets) {
+      const auto eq = s.find('=');
+      if (eq == std::string::npos) throw InputError("--set " + s + ": expected section.key=value");
+      config.setFromText(s.substr(0, eq), s.substr(eq + 1));
+    }
+    config.validate();
+    return config;
+  }
+};
+
+std::string timestamp() {
+  const std::time_t now = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return buf;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"discsim - DEM simulator of rotating disc (pan) granulators"};
+  CLI::App app{
+      "discsim - DEM simulator of rotating disc (pan) granulators (Hertz-Mindlin with "
+      "rolling friction; Bullet broadphase)"};
   app.require_subcommand(1);
 
-  discsim::RunOptions run;
-  CLI::App* runCmd = app.add_subcommand(
-      "run", "Fill the pan, settle the bed with the pan at rest, spin it and print diagnostics");
-  runCmd
-      ->add_option("--fd", run.fillPercent,
-                   "filling degree: bulk bed volume / pan volume, % (0, 50]")
+  // run
+  CaseOptions runCase;
+  std::string out, resume;
+  bool quiet = false;
+  CLI::App* run = app.add_subcommand("run", "Fill, settle and spin the pan; write results to OUT");
+  runCase.add(run, true);
+  run->add_option("--out", out, "output directory (default runs/<timestamp>)");
+  run->add_option("--resume", resume, "continue the unfinished run OUT from its checkpoint");
+  run->add_flag("--no-progress", quiet, "no live progress line on stderr");
+  run->footer(
+      "\n" + discsim::caseKeyHelp() +
+      "\nExamples:\n  discsim run\n  discsim run assets/cases/study-centre.toml --rs 30 --time 30 "
+      "--out runs/centre-30rpm\n  discsim run --resume runs/centre-30rpm\n");
+
+  // calibrate
+  CaseOptions calCase;
+  std::string experiment = "drop", pair = "pw";
+  double height = -1.0;
+  CLI::App* cal = app.add_subcommand(
+      "calibrate", "Virtual versions of the study's parameter measurements on a material pair");
+  cal->add_option("experiment", experiment,
+                  "drop (restitution from a 50 mm drop), incline (static friction from a slowly "
+                  "tilted plate), roll (rolling friction h0/D_r from a launching ramp)")
+      ->check(CLI::IsMember({"drop", "incline", "roll"}))
+      ->required();
+  cal->add_option("--pair", pair, "pw: bead on the pan's steel; pp: bead on glass")
+      ->check(CLI::IsMember({"pp", "pw"}))
       ->capture_default_str();
-  runCmd
-      ->add_option("--ai", run.inclinationDeg,
-                   "inclination of the base to the horizontal, degrees (0, 90]")
+  cal->add_option("--height", height,
+                  "drop height (default 0.05 m) or ramp release height h0 "
+                  "(default 0.01 m), m");
+  calCase.add(cal, false);
+  cal->add_option("--case", calCase.file, "case file whose materials to use");
+
+  // export liggghts
+  CaseOptions exportCase;
+  std::string exportOut = "liggghts-case";
+  CLI::App* exp = app.add_subcommand("export", "Write a case for another DEM code");
+  CLI::App* lig =
+      exp->add_subcommand("liggghts", "LIGGGHTS 3.8 input deck + STL pan (rolling model cdt)");
+  exp->require_subcommand(1);
+  exportCase.add(lig, true);
+  lig->add_option("--out", exportOut, "directory to write in.discsim and pan.stl into")
       ->capture_default_str();
-  runCmd->add_option("--rs", run.speedRpm, "rotational speed of the pan, rpm [0, 200]")
-      ->capture_default_str();
-  runCmd->add_option("--time", run.spinTime, "simulated time with the pan spinning, s")
-      ->capture_default_str();
-  runCmd
-      ->add_option("--dt", run.timeStep,
-                   "time step, s (checked against 20 % of the Rayleigh time "
-                   "and 1/20 of the Hertz contact time)")
-      ->capture_default_str();
-  runCmd
-      ->add_option("--phi", run.solidFraction,
-                   "bulk solid fraction used to turn FD into a bead count")
-      ->capture_default_str();
-  runCmd->add_option("--report", run.reportEvery, "diagnostics interval, s of simulated time")
-      ->capture_default_str();
-  std::string models;
-  for (const auto& m : discsim::rollingModels())
-    models += std::string("\n  ") + m.keyword + ": " + m.description;
-  runCmd->add_option("--rolling", run.rollingModel, "rolling friction model:" + models)
-      ->capture_default_str();
-  runCmd->add_option("--seed", run.seed, "seed of the insertion jitter")->capture_default_str();
-  runCmd->add_flag("--force", run.forceTimeStep,
-                   "run even if the time step fails the stability check");
 
   try {
     app.parse(argc, argv);
@@ -53,10 +140,74 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
-    if (*runCmd) return discsim::runDisc(run, std::cout);
+    if (*run) {
+      discsim::RunRequest request;
+      request.progress = !quiet;
+      if (!resume.empty()) {
+        request.resume = true;
+        request.out = resume;
+      } else {
+        request.config = runCase.resolve();
+        request.out =
+            out.empty() ? std::filesystem::path("runs") / timestamp() : std::filesystem::path(out);
+      }
+      return discsim::runCase(request, std::cout);
+    }
+    if (*cal) {
+      const CaseConfig config = calCase.resolve();
+      const discsim::DiscCase c = config.toDiscCase();
+      discsim::CalibrationSettings s;
+      s.particleParticle = pair == "pp";
+      s.timeStep = c.world.timeStep;
+      s.rollingModel = c.world.rollingModel;
+      s.beadRadius = 0.5 * c.beadDiameter;
+      const discsim::InteractionParams& in =
+          s.particleParticle ? c.materials.particleParticle : c.materials.particleWall;
+      const char* target = !s.particleParticle    ? "a stainless steel plate"
+                           : experiment == "drop" ? "a fixed glass bead"
+                                                  : "a glass plate";
+      if (experiment == "drop") {
+        const double h = height > 0 ? height : 0.05;
+        const auto r = discsim::dropTest(c.materials, s, h);
+        std::printf(
+            "drop test, bead dropped %.3g m onto %s: V0 %.4f m/s, V1 %.4f m/s\n"
+            "  recovered e = V1/V0 = %.4f   input e_%s = %.4f   (%+.2f %%)\n",
+            h, target, r.impactSpeed, r.reboundSpeed, r.restitution, pair.c_str(), in.restitution,
+            100 * (r.restitution / in.restitution - 1));
+      } else if (experiment == "incline") {
+        const auto r = discsim::inclineTest(c.materials, s);
+        std::printf(
+            "incline test, rotation-blocked bead on %s tilted at 0.05 rad/s: slides at %.3f deg\n"
+            "  recovered mu_s = tan(phi) = %.4f   input mu_s_%s = %.4f   (%+.2f %%)\n",
+            target, r.slideAngle * 180 / M_PI, r.staticFriction, pair.c_str(), in.staticFriction,
+            100 * (r.staticFriction / in.staticFriction - 1));
+      } else {
+        const double h = height > 0 ? height : 0.01;
+        const auto r = discsim::rollTest(c.materials, s, h);
+        std::printf(
+            "rolling test, bead released at h0 = %.4g m on a 5 deg ramp onto %s: stops after "
+            "D_r = %.4f m (horizontal, from release) in %.2f s\n"
+            "  recovered mu_R = h0/D_r = %.5f   input mu_R_%s = %.5f   (%+.2f %%)\n",
+            r.releaseHeight, target, r.distance, r.time, r.rollingFriction, pair.c_str(),
+            in.rollingFriction, 100 * (r.rollingFriction / in.rollingFriction - 1));
+      }
+      return 0;
+    }
+    if (*lig) {
+      const CaseConfig config = exportCase.resolve();
+      discsim::exportLiggghts(config.toDiscCase(), config.number("run.time_s"), exportOut);
+      std::cout << "wrote " << exportOut << "/in.discsim and " << exportOut << "/pan.stl\n";
+      return 0;
+    }
+  } catch (const InputError& e) {
+    std::cerr << "discsim: error: " << e.what() << "\n";
+    return 2;
   } catch (const std::invalid_argument& e) {
     std::cerr << "discsim: error: " << e.what() << "\n";
     return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "discsim: failed: " << e.what() << "\n";
+    return 1;
   }
   return 0;
 }

@@ -10,7 +10,7 @@
 #include <numbers>
 #include <vector>
 
-#include "disc_run.h"
+#include "case_file.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"bench_disc - time discsim on the study's disc case"};
@@ -31,12 +31,12 @@ int main(int argc, char** argv) {
               "pairs/bead", "cache/bd");
   for (double fd : fills) {
     for (double skin : skins) {
-      discsim::RunOptions o;
-      o.fillPercent = fd;
-      o.inclinationDeg = ai;
-      o.speedRpm = rs;
-      o.timeStep = dt;
-      discsim::DiscCase c = discsim::toDiscCase(o);
+      discsim::CaseConfig config;
+      config.set("run.fill_degree_percent", discsim::CaseValue(fd));
+      config.set("run.inclination_deg", discsim::CaseValue(ai));
+      config.set("run.speed_rpm", discsim::CaseValue(rs));
+      config.set("run.time_step_s", discsim::CaseValue(dt));
+      discsim::DiscCase c = config.toDiscCase();
       c.world.skin = skin;
       auto world = discsim::makeDiscWorld(c);
       discsim::settleBed(*world, c);

@@ -10,6 +10,7 @@ packages=(
   libtomlplusplus-dev  # case files
   nlohmann-json3-dev # results (summary.json)
   python3-vtk9       # tests only: read VTU snapshots back
+  liggghts           # the peer code: runs the exported deck in a test and in benchmarks
   clang-format       # the checked-in .clang-format, checked by scripts/check-format.sh
 )
 missing=()
