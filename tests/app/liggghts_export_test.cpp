@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "app_test_util.h"
 #include "physics/disc_geometry.h"
 #include "physics/filling.h"
 
@@ -24,26 +25,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag)
-      : path_(fs::temp_directory_path() / ("discsim-" + tag + "-" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using testutil::slurp;
+using testutil::TempDir;
 
 /// The deck's command lines (comments dropped, '&' continuations joined), split into words.
 std::vector<std::vector<std::string>> deckCommands(const std::string& text) {

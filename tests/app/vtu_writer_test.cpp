@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "app_test_util.h"
 #include "atomic_file.h"
 #include "physics/disc_setup.h"
 
@@ -25,28 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// A fresh, empty directory for one test, removed afterwards.
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag)
-      : path_(fs::temp_directory_path() / ("discsim-" + tag + "-" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using testutil::slurp;
+using testutil::TempDir;
 
 struct CommandResult {
   int status = -1;
