@@ -1,8 +1,12 @@
 // `discsim calibrate`: each virtual experiment prints the recovered parameter beside its input.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <regex>
 #include <string>
@@ -38,6 +42,30 @@ TEST(CalibrateCli, EachExperimentRecoversItsInput) {
   EXPECT_EQ(code, 2);
   capture("calibrate drop --set pw.restitution=2", code);
   EXPECT_EQ(code, 2);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(ExportCli, LiggghtsDeckAndPanAreWrittenForACaseFile) {
+  const std::filesystem::path out =
+      std::filesystem::temp_directory_path() / ("discsim-export-cli-" + std::to_string(getpid()));
+  std::filesystem::remove_all(out);
+  int code = -1;
+  const std::string text = capture("export liggghts " + std::string(DISCSIM_SOURCE_DIR) +
+                                       "/assets/cases/design-b/run-01.toml --out " + out.string(),
+                                   code);
+  EXPECT_EQ(code, 0) << text;
+  EXPECT_TRUE(std::filesystem::exists(out / "in.discsim"));
+  EXPECT_TRUE(std::filesystem::exists(out / "pan.stl"));
+  std::ifstream deck(out / "in.discsim");
+  const std::string content((std::istreambuf_iterator<char>(deck)), {});
+  EXPECT_NE(content.find("rolling_friction cdt"), std::string::npos);
+  std::filesystem::remove_all(out);
+  capture("export liggghts --fd 70 --out " + out.string(), code);
+  EXPECT_EQ(code, 2);
+  EXPECT_FALSE(std::filesystem::exists(out / "in.discsim"));
 }
 
 }  // namespace
