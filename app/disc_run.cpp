@@ -17,6 +17,7 @@
 #include "contact_model/registry.h"
 #include "regimes/departure_angle.h"
 #include "regimes/velocity_profile.h"
+#include "steady_state.h"
 #include "vtu_writer.h"
 
 namespace discsim {
@@ -33,13 +34,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr std::uint64_t kCheckpointMagic = 0x316b63705344ULL;  // "DSpck1"
-
-/// One response sample of the spinning phase (every output.sample_interval_s).
-struct BlockSample {
-  double time;             ///< since the pan started (unit: s)
-  double contactsPerBead;  ///< pp contacts / beads
-  double centroidHeight;   ///< world z of the bed's centroid above the base centre (unit: m)
-};
 
 /// Everything of the driver that a checkpoint must restore besides the World.
 struct RunState {
@@ -166,38 +160,6 @@ std::string duration(double seconds) {
   if (s >= 3600) return format("%ldh%02ldm", s / 3600, (s / 60) % 60);
   if (s >= 60) return format("%ldm%02lds", s / 60, s % 60);
   return format("%lds", s);
-}
-
-/// Steady state: the start of the earliest block (run.time_s / 10, at most 1 s) from which every
-/// block's mean contacts per bead is within 5 % and its mean centroid height within 1 mm of their
-/// means over the averaging window. NaN when even the last block fails.
-double steadyStateTime(const std::vector<BlockSample>& samples, double windowStart, double total) {
-  if (samples.empty()) return std::nan("");
-  double refC = 0.0, refZ = 0.0;
-  long nRef = 0;
-  for (const auto& s : samples)
-    if (s.time > windowStart + 1e-12) refC += s.contactsPerBead, refZ += s.centroidHeight, ++nRef;
-  if (nRef == 0) return std::nan("");
-  refC /= static_cast<double>(nRef);
-  refZ /= static_cast<double>(nRef);
-  const double block = std::min(1.0, total / 10.0);
-  const int blocks = static_cast<int>(std::ceil(total / block - 1e-9));
-  std::vector<double> sumC(blocks, 0.0), sumZ(blocks, 0.0);
-  std::vector<long> count(blocks, 0);
-  for (const auto& s : samples) {
-    const int b = std::min(blocks - 1, static_cast<int>((s.time - 1e-12) / block));
-    sumC[b] += s.contactsPerBead, sumZ[b] += s.centroidHeight, ++count[b];
-  }
-  double steady = std::nan("");
-  for (int b = blocks - 1; b >= 0; --b) {
-    if (count[b] == 0) continue;
-    const double c = sumC[b] / count[b], z = sumZ[b] / count[b];
-    if (std::abs(c - refC) <= 0.05 * std::abs(refC) && std::abs(z - refZ) <= 1.0e-3)
-      steady = b * block;
-    else
-      break;
-  }
-  return steady;
 }
 
 /// Appends one snapshot (time, lost flags, positions, velocities) to samples.bin.
