@@ -22,6 +22,9 @@ if(DISCSIM_WERROR)
 endif()
 if(DISCSIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC 12 reports false "maybe-uninitialized" in libstdc++ (std::function, Eigen) once ASan
+  # instruments it; the optimised non-sanitized build keeps the warning as an error.
+  add_compile_options(-Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(DISCSIM_NATIVE)

@@ -8,7 +8,6 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
-#include <regex>
 #include <string>
 
 namespace {
@@ -25,17 +24,23 @@ std::string capture(const std::string& args, int& code) {
 }
 
 TEST(CalibrateCli, EachExperimentRecoversItsInput) {
-  const std::regex line(R"(recovered (\S+) = \S+ = ([0-9.]+)\s+input \S+ = ([0-9.]+))");
   for (const char* args :
        {"drop --pair pw", "drop --pair pp", "incline --pair pw", "incline --pair pp",
         "roll --pair pw", "roll --pair pp", "incline --pair pw --set pw.static_friction=0.5"}) {
     int code = -1;
     const std::string out = capture(std::string("calibrate ") + args, code);
     ASSERT_EQ(code, 0) << out;
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(out, m, line)) << out;
-    const double recovered = std::stod(m[2]), input = std::stod(m[3]);
-    EXPECT_NEAR(recovered / input, 1.0, 0.02) << args << "\n" << out;
+    // "  recovered e = V1/V0 = 0.6880   input e_pw = 0.6900   (...)"
+    const auto at = out.find("recovered ");
+    ASSERT_NE(at, std::string::npos) << out;
+    const std::string rest = out.substr(at);
+    const auto firstEq = rest.find(" = ", rest.find(" = ") + 3);
+    const auto input = rest.find("input ");
+    ASSERT_NE(firstEq, std::string::npos) << out;
+    ASSERT_NE(input, std::string::npos) << out;
+    const double recovered = std::stod(rest.substr(firstEq + 3));
+    const double given = std::stod(rest.substr(rest.find(" = ", input) + 3));
+    EXPECT_NEAR(recovered / given, 1.0, 0.02) << args << "\n" << out;
   }
   int code = -1;
   capture("calibrate bounce", code);
