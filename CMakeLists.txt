@@ -54,10 +54,11 @@ add_library(discsim_physics STATIC
   physics/broadphase_bullet.cpp
   physics/time_step.cpp
   physics/filling.cpp
+  physics/thread_pool.cpp
   physics/world.cpp
   physics/disc_setup.cpp
   physics/calibration.cpp)
-target_link_libraries(discsim_physics PUBLIC discsim_contact PRIVATE PkgConfig::BULLET)
+target_link_libraries(discsim_physics PUBLIC discsim_contact PRIVATE PkgConfig::BULLET Threads::Threads)
 
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -1,68 +1,154 @@
 // SPDX-License-Identifier: MIT
-// Benchmark of the study's disc case (not a test): settle the bed, spin the pan, then time a
-// window of steps. Prints particle-steps per second, the time split between broadphase, forces
-// and integration, and the candidate pairs per bead.
+// Benchmark of the study's disc case (not a test): settle the bed, spin the pan, then time
+// steps. Prints particle-steps per second, the time split between broadphase, forces and
+// integration, and the candidate pairs per bead.
+//
+// Every combination of the listed filling degrees, skins, broadphases and thread counts is a
+// variant with its own world. The variants are timed in turns (--reps rounds of
+// --measure/--reps simulated seconds each), so that on a shared, noisy machine they all see the
+// same load; the median round is reported.
 //
 //   bench_disc [--fd 2,5] [--ai 50] [--rs 10] [--warmup 1.0] [--measure 0.5] [--skin 0.5e-3]
+//              [--broadphase sap,dbvt] [--threads 1,2] [--reps 5]
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <numbers>
 #include <vector>
 
 #include "case_file.h"
+
+namespace {
+
+struct Variant {
+  double fd, skin;
+  discsim::BroadphaseKind broadphase;
+  int threads;
+  discsim::DiscCase c;
+  std::unique_ptr<discsim::World> world;
+  std::vector<double> rate, wall, bp, fo, in;  // per round
+  long steps = 0, builds = 0;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"bench_disc - time discsim on the study's disc case"};
   std::vector<double> fills{2.0, 5.0};
   double ai = 50.0, rs = 10.0, warmup = 1.0, measure = 0.5, dt = 4e-5;
   std::vector<double> skins{0.5e-3};
+  std::vector<std::string> broadphases{"sap"};
+  std::vector<int> threadCounts{1};
+  std::string rolling = "edem";
+  int reps = 5;
   app.add_option("--fd", fills, "filling degrees, % (list)")->delimiter(',')->capture_default_str();
   app.add_option("--ai", ai, "inclination, degrees")->capture_default_str();
   app.add_option("--rs", rs, "speed, rpm")->capture_default_str();
   app.add_option("--warmup", warmup, "spinning time before timing, s")->capture_default_str();
-  app.add_option("--measure", measure, "timed simulated time, s")->capture_default_str();
+  app.add_option("--measure", measure, "timed simulated time per variant, s")
+      ->capture_default_str();
   app.add_option("--dt", dt, "time step, s")->capture_default_str();
   app.add_option("--skin", skins, "Verlet skins, m (list)")->delimiter(',')->capture_default_str();
+  app.add_option("--broadphase", broadphases, "Bullet broadphases: sap, dbvt (list)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"sap", "dbvt"}))
+      ->capture_default_str();
+  app.add_option("--threads", threadCounts, "thread counts (list)")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--rolling", rolling, "rolling friction model: edem, cdt, epsd2")
+      ->check(CLI::IsMember({"edem", "cdt", "epsd2"}))
+      ->capture_default_str();
+  app.add_option("--reps", reps, "timed rounds per variant (median reported)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  std::printf("%6s %6s %8s %10s %9s %8s %8s %8s %10s %10s %10s %9s\n", "FD%", "beads", "skin_mm",
-              "Mpsteps/s", "us/step", "bp%", "force%", "integ%", "steps/bld", "ms/build",
-              "pairs/bead", "cache/bd");
-  for (double fd : fills) {
-    for (double skin : skins) {
-      discsim::CaseConfig config;
-      config.set("run.fill_degree_percent", discsim::CaseValue(fd));
-      config.set("run.inclination_deg", discsim::CaseValue(ai));
-      config.set("run.speed_rpm", discsim::CaseValue(rs));
-      config.set("run.time_step_s", discsim::CaseValue(dt));
-      discsim::DiscCase c = config.toDiscCase();
-      c.world.skin = skin;
-      auto world = discsim::makeDiscWorld(c);
-      discsim::settleBed(*world, c);
-      world->disc()->setAngularSpeed(c.spinSpeed);
-      world->advance(warmup);
-      const discsim::StepDiagnostics before = world->diagnostics();
-      const long steps = std::lround(measure / dt);
+  std::vector<Variant> variants;
+  for (double fd : fills)
+    for (double skin : skins)
+      for (const std::string& b : broadphases)
+        for (int t : threadCounts) {
+          Variant v{fd,
+                    skin,
+                    b == "sap" ? discsim::BroadphaseKind::SweepAndPrune
+                               : discsim::BroadphaseKind::DynamicTree,
+                    t,
+                    {},
+                    {},
+                    {},
+                    {},
+                    {},
+                    {},
+                    {}};
+          discsim::CaseConfig config;
+          config.set("run.fill_degree_percent", discsim::CaseValue(fd));
+          config.set("run.inclination_deg", discsim::CaseValue(ai));
+          config.set("run.speed_rpm", discsim::CaseValue(rs));
+          config.set("run.time_step_s", discsim::CaseValue(dt));
+          config.set("run.rolling_model", discsim::CaseValue(rolling));
+          v.c = config.toDiscCase();
+          v.c.world.skin = skin;
+          v.c.world.broadphase = v.broadphase;
+          v.c.world.threads = t;
+          std::fprintf(stderr, "preparing FD %.2f %% skin %.2f mm %s %d thread(s)...\n", fd,
+                       skin * 1e3, b.c_str(), t);
+          v.world = discsim::makeDiscWorld(v.c);
+          discsim::settleBed(*v.world, v.c);
+          v.world->disc()->setAngularSpeed(v.c.spinSpeed);
+          v.world->advance(warmup);
+          variants.push_back(std::move(v));
+        }
+
+  const long stepsPerRound = std::max(1L, std::lround(measure / dt / reps));
+  for (int r = 0; r < reps; ++r)
+    for (Variant& v : variants) {
+      const discsim::StepDiagnostics before = v.world->diagnostics();
       const auto t0 = std::chrono::steady_clock::now();
-      for (long s = 0; s < steps; ++s) world->step();
+      for (long s = 0; s < stepsPerRound; ++s) v.world->step();
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const discsim::StepDiagnostics& d = world->diagnostics();
-      const double bp = d.broadphaseSeconds - before.broadphaseSeconds;
-      const double fo = d.forceSeconds - before.forceSeconds;
-      const double in = d.integrationSeconds - before.integrationSeconds;
-      const double staged = bp + fo + in;
-      const long builds = d.listBuilds - before.listBuilds;
-      const double n = static_cast<double>(world->particles().size());
-      std::printf("%6.2f %6.0f %8.3f %10.2f %9.1f %8.1f %8.1f %8.1f %10.1f %10.3f %10.2f %9.2f\n",
-                  fd, n, skin * 1e3, 1e-6 * n * steps / wall, 1e6 * wall / steps, 100 * bp / staged,
-                  100 * fo / staged, 100 * in / staged,
-                  builds > 0 ? static_cast<double>(steps) / builds : 0.0,
-                  builds > 0 ? 1e3 * bp / builds : 0.0, d.candidatePairsPerBead,
-                  d.cachePairsPerBead);
-      std::fflush(stdout);
+      const discsim::StepDiagnostics& d = v.world->diagnostics();
+      const double n = static_cast<double>(v.world->particles().size());
+      v.rate.push_back(n * static_cast<double>(stepsPerRound) / wall);
+      v.wall.push_back(wall);
+      v.bp.push_back(d.broadphaseSeconds - before.broadphaseSeconds);
+      v.fo.push_back(d.forceSeconds - before.forceSeconds);
+      v.in.push_back(d.integrationSeconds - before.integrationSeconds);
+      v.steps += stepsPerRound;
+      v.builds += d.listBuilds - before.listBuilds;
     }
+
+  std::printf("%6s %6s %7s %5s %3s %10s %8s %9s %6s %6s %6s %9s %9s %10s %8s\n", "FD%", "beads",
+              "skin_mm", "bp", "thr", "Mpsteps/s", "min-max", "us/step", "bp%", "force%", "integ%",
+              "steps/bld", "ms/build", "pairs/bead", "cache/bd");
+  for (const Variant& v : variants) {
+    const discsim::StepDiagnostics& d = v.world->diagnostics();
+    const double n = static_cast<double>(v.world->particles().size());
+    const double rate = median(v.rate);
+    const double bp = median(v.bp), fo = median(v.fo), in = median(v.in);
+    const double staged = bp + fo + in;
+    const double buildsPerRound = static_cast<double>(v.builds) / reps;
+    std::printf(
+        "%6.2f %6.0f %7.3f %5s %3d %10.2f %4.1f-%-4.1f %8.1f %6.1f %6.1f %6.1f %9.1f %9.3f %10.2f "
+        "%8.2f\n",
+        v.fd, n, v.skin * 1e3,
+        v.broadphase == discsim::BroadphaseKind::SweepAndPrune ? "sap" : "dbvt", v.threads,
+        1e-6 * rate, 1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
+        1e-6 * *std::max_element(v.rate.begin(), v.rate.end()), 1e6 * n / rate, 100 * bp / staged,
+        100 * fo / staged, 100 * in / staged,
+        v.builds > 0 ? static_cast<double>(v.steps) / static_cast<double>(v.builds) : 0.0,
+        buildsPerRound > 0 ? 1e3 * bp / buildsPerRound : 0.0, d.candidatePairsPerBead,
+        d.cachePairsPerBead);
   }
   return 0;
 }

@@ -12,6 +12,7 @@ PairParams makePairParams(const Material& a, const Material& b, const Interactio
   out.beta = damping::betaFromRestitution(p.restitution);
   out.staticFriction = p.staticFriction;
   out.rollingFriction = p.rollingFriction;
+  out.tangentialDampingRatio = damping::tangentialRatio(out.effectiveYoungs, out.effectiveShear);
   return out;
 }
 

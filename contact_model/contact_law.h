@@ -33,11 +33,12 @@ namespace discsim {
 
 /// Parameters of one kind of contact (pp or pw), derived once per run from a MaterialSet.
 struct PairParams {
-  double effectiveYoungs = 0.0;  ///< E* (unit: Pa)
-  double effectiveShear = 0.0;   ///< G* (unit: Pa)
-  double beta = 0.0;             ///< damping ratio from e (dimensionless, <= 0)
-  double staticFriction = 0.0;   ///< mu_s
-  double rollingFriction = 0.0;  ///< mu_R
+  double effectiveYoungs = 0.0;         ///< E* (unit: Pa)
+  double effectiveShear = 0.0;          ///< G* (unit: Pa)
+  double beta = 0.0;                    ///< damping ratio from e (dimensionless, <= 0)
+  double staticFriction = 0.0;          ///< mu_s
+  double rollingFriction = 0.0;         ///< mu_R
+  double tangentialDampingRatio = 0.0;  ///< c_t / c_n = 2 sqrt(G*/E*) (dimensionless)
 };
 
 PairParams makePairParams(const Material& a, const Material& b, const InteractionParams& p);
@@ -82,7 +83,9 @@ inline ContactOutput evaluateContact(const PairParams& p, const ContactGeometry&
                                      const ContactKinematics& k, double dt, ContactHistory& h) {
   const Eigen::Vector3d& n = g.normal;
   // Normal: Hertz + damping.
-  const hertz::NormalResult hn = hertz::normal(p.effectiveYoungs, g.effectiveRadius, g.overlap);
+  const double contactRadius = std::sqrt(g.effectiveRadius * g.overlap);
+  const hertz::NormalResult hn =
+      hertz::normalFromContactRadius(p.effectiveYoungs, contactRadius, g.overlap);
   const double vn = k.relativeVelocity.dot(n);
   const double cn = damping::coefficient(p.beta, hn.stiffness, g.effectiveMass);
   const double fnTotal = hn.force - cn * vn;
@@ -90,8 +93,8 @@ inline ContactOutput evaluateContact(const PairParams& p, const ContactGeometry&
 
   // Tangential: Mindlin spring with history and Coulomb limit.
   const Eigen::Vector3d vt = k.relativeVelocity - vn * n;
-  const double st = mindlin::stiffness(p.effectiveShear, g.effectiveRadius, g.overlap);
-  const double ct = damping::coefficient(p.beta, st, g.effectiveMass);
+  const double st = mindlin::stiffnessFromContactRadius(p.effectiveShear, contactRadius);
+  const double ct = cn * p.tangentialDampingRatio;
   mindlin::rotateIntoPlane(h.shear, n);
   const mindlin::TangentialResult ft =
       mindlin::force(st, ct, p.staticFriction * fn, vt, dt, h.shear);

@@ -21,9 +21,16 @@ struct NormalResult {
 };
 
 /// Elastic Hertz force and stiffness at overlap delta (unit: m, delta >= 0).
+/// The same from the contact radius a = sqrt(R* delta) (unit: m), which the tangential
+/// stiffness shares (contact_law.h computes it once per contact).
+inline NormalResult normalFromContactRadius(double effectiveYoungs, double contactRadius,
+                                            double delta) {
+  return {(4.0 / 3.0) * effectiveYoungs * contactRadius * delta,
+          2.0 * effectiveYoungs * contactRadius};
+}
+
 inline NormalResult normal(double effectiveYoungs, double effectiveRadius, double delta) {
-  const double root = std::sqrt(effectiveRadius * delta);  // contact radius a = sqrt(R* delta)
-  return {(4.0 / 3.0) * effectiveYoungs * root * delta, 2.0 * effectiveYoungs * root};
+  return normalFromContactRadius(effectiveYoungs, std::sqrt(effectiveRadius * delta), delta);
 }
 
 /// Elastic energy stored at overlap delta (unit: J).

@@ -25,6 +25,11 @@ inline double stiffness(double effectiveShear, double effectiveRadius, double de
   return 8.0 * effectiveShear * std::sqrt(effectiveRadius * delta);
 }
 
+/// The same from the contact radius a = sqrt(R* delta) (unit: m): S_t = 8 G* a.
+inline double stiffnessFromContactRadius(double effectiveShear, double contactRadius) {
+  return 8.0 * effectiveShear * contactRadius;
+}
+
 /// Carries the history vector into the tangent plane of unit normal n, keeping its length.
 inline void rotateIntoPlane(Eigen::Vector3d& xi, const Eigen::Vector3d& normal) {
   const double oldLength2 = xi.squaredNorm();

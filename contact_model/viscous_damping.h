@@ -5,7 +5,9 @@
 //   c    = -2 sqrt(5/6) beta sqrt(S m*)          (>= 0)
 //   F^d  = -c v_rel                              opposing the relative velocity component
 //
-// used for the normal part with S = S_n and for the tangential part with S = S_t.
+// used for the normal part with S = S_n and for the tangential part with S = S_t. Since
+// S_t / S_n = 8 G* a / (2 E* a) = 4 G* / E* for every overlap, c_t = c_n sqrt(4 G* / E*): one
+// square root per contact instead of two (tangentialRatio).
 // Source: Tsuji, Tanaka & Ishida, Powder Technol. 71 (1992) 239-250 (the sqrt(5/6) factor of the
 // Hertzian model); EDEM's Hertz-Mindlin (no slip) model as restated in the rotating-disc study
 // (KONA 2024, doi 10.14356/kona.2024016) section 2.
@@ -29,6 +31,11 @@ inline double betaFromRestitution(double restitution) {
 inline double coefficient(double beta, double stiffness, double effectiveMass) {
   static constexpr double kTwoSqrtFiveSixths = 1.8257418583505538;  // 2 sqrt(5/6)
   return -kTwoSqrtFiveSixths * beta * std::sqrt(stiffness * effectiveMass);
+}
+
+/// c_t / c_n = sqrt(S_t / S_n) = 2 sqrt(G* / E*) (dimensionless), the same at every overlap.
+inline double tangentialRatio(double effectiveYoungs, double effectiveShear) {
+  return effectiveYoungs > 0.0 ? 2.0 * std::sqrt(effectiveShear / effectiveYoungs) : 0.0;
 }
 
 }  // namespace discsim::damping

@@ -3,6 +3,7 @@
 
 #include <btBulletCollisionCommon.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -16,37 +17,70 @@ constexpr int kDiscIndex = -1;
 
 struct BulletBroadphase::Impl {
   double scale;
+  BroadphaseKind kind;
   btDefaultCollisionConfiguration configuration;
   btCollisionDispatcher dispatcher{&configuration};
-  btDbvtBroadphase broadphase;
-  btCollisionWorld world{&dispatcher, &broadphase, &configuration};
+  // Created at the first update: the sweep-and-prune broadphase needs the world's bounds and a
+  // handle capacity; both are re-made (and every object re-added) when outgrown.
+  std::unique_ptr<btBroadphaseInterface> broadphase;
+  std::unique_ptr<btCollisionWorld> world;
+  btVector3 boundsMin{0, 0, 0}, boundsMax{0, 0, 0};
+  int capacity = 0;
   btSphereShape unitSphere{1.0};
   std::vector<std::unique_ptr<btCollisionObject>> beads;
+  std::vector<std::uint8_t> inWorld;  ///< bead object is in the broadphase (not retired)
   std::unique_ptr<btCylinderShapeZ> discShape;
   std::unique_ptr<btCollisionObject> disc;
-  btVector3 discAabbMin, discAabbMax;
 
-  explicit Impl(double s) : scale(s) {}
-  ~Impl() {
-    for (auto& b : beads) world.removeCollisionObject(b.get());
-    if (disc) world.removeCollisionObject(disc.get());
-  }
+  Impl(double s, BroadphaseKind k) : scale(s), kind(k) {}
+  ~Impl() { clearWorld(); }
+
   btVector3 toBullet(const Eigen::Vector3d& v) const {
     return btVector3(v.x() * scale, v.y() * scale, v.z() * scale);
   }
-  void addBead(int index) {
+  void clearWorld() {
+    if (!world) return;
+    for (std::size_t i = 0; i < beads.size(); ++i)
+      if (inWorld[i]) world->removeCollisionObject(beads[i].get());
+    if (disc) world->removeCollisionObject(disc.get());
+    std::fill(inWorld.begin(), inWorld.end(), 0);
+    world.reset();
+    broadphase.reset();
+  }
+  void makeBead(int index) {
     auto object = std::make_unique<btCollisionObject>();
     object->setCollisionShape(&unitSphere);
     object->setUserIndex(index);
     object->setActivationState(DISABLE_DEACTIVATION);
     object->setCollisionFlags(object->getCollisionFlags() |
                               btCollisionObject::CF_NO_CONTACT_RESPONSE);
-    world.addCollisionObject(object.get());
     beads.push_back(std::move(object));
+    inWorld.push_back(0);
+  }
+  bool insideBounds(const btVector3& mn, const btVector3& mx) const {
+    for (int a = 0; a < 3; ++a)
+      if (mn[a] < boundsMin[a] || mx[a] > boundsMax[a]) return false;
+    return true;
+  }
+  /// (Re)creates the broadphase for `count` objects inside [mn, mx] (Bullet units).
+  void makeWorld(btVector3 mn, btVector3 mx, int count) {
+    clearWorld();
+    const btVector3 extent = mx - mn;
+    const double pad = std::max(0.5 * extent.length(), 10.0);  // 10 Bullet units = 0.1 m
+    boundsMin = mn - btVector3(pad, pad, pad);
+    boundsMax = mx + btVector3(pad, pad, pad);
+    capacity = std::max(2 * count, 1024);
+    if (kind == BroadphaseKind::SweepAndPrune)
+      broadphase = std::make_unique<bt32BitAxisSweep3>(boundsMin, boundsMax, capacity);
+    else
+      broadphase = std::make_unique<btDbvtBroadphase>();
+    world = std::make_unique<btCollisionWorld>(&dispatcher, broadphase.get(), &configuration);
+    if (disc) world->addCollisionObject(disc.get());
   }
 };
 
-BulletBroadphase::BulletBroadphase(double scale) : impl_(std::make_unique<Impl>(scale)) {
+BulletBroadphase::BulletBroadphase(double scale, BroadphaseKind kind)
+    : impl_(std::make_unique<Impl>(scale, kind)) {
   if (!(scale > 0.0)) throw std::invalid_argument("broadphase scale must be > 0");
 }
 
@@ -54,7 +88,7 @@ BulletBroadphase::~BulletBroadphase() = default;
 
 void BulletBroadphase::setDisc(const DiscSpec& spec) {
   Impl& m = *impl_;
-  if (m.disc) m.world.removeCollisionObject(m.disc.get());
+  if (m.disc && m.world) m.world->removeCollisionObject(m.disc.get());
   const double outer = (spec.radius + 2.0 * spec.lipRadius) * m.scale;
   const double halfDepth = 0.5 * (spec.depth + spec.lipRadius) * m.scale;
   m.discShape = std::make_unique<btCylinderShapeZ>(btVector3(outer, outer, halfDepth));
@@ -64,9 +98,9 @@ void BulletBroadphase::setDisc(const DiscSpec& spec) {
   m.disc->setCollisionFlags(m.disc->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT |
                             btCollisionObject::CF_NO_CONTACT_RESPONSE);
   m.disc->setActivationState(DISABLE_DEACTIVATION);
-  m.world.addCollisionObject(m.disc.get());
   DiscGeometry geometry(spec);
   setDiscPose(geometry.bodyRotation(), spec.origin);
+  m.clearWorld();  // the bounds include the pan: made again at the next update
 }
 
 void BulletBroadphase::setDiscPose(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& origin) {
@@ -86,26 +120,51 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
                               std::vector<std::pair<int, int>>& beadPairs,
                               std::vector<int>& discBeads) {
   Impl& m = *impl_;
-  while (m.beads.size() < position.size()) m.addBead(static_cast<int>(m.beads.size()));
-  btDispatcher* dispatcher = &m.dispatcher;
-  btBroadphaseInterface* bp = m.world.getBroadphase();
+  const std::size_t n = position.size();
+  while (m.beads.size() < n) m.makeBead(static_cast<int>(m.beads.size()));
 
-  // The pan's AABB is the exact one of its cylinder (the pan is axisymmetric, so spinning does
-  // not change it); Bullet's own getAabb would be a box-rotated estimate.
+  // Bounds of everything that takes part; a broadphase that no longer holds them is re-made.
+  btVector3 mn(1e300, 1e300, 1e300), mx(-1e300, -1e300, -1e300);
+  btVector3 discMin(0, 0, 0), discMax(0, 0, 0);
   if (m.disc) {
-    btVector3 mn, mx;
-    m.discShape->getAabb(m.disc->getWorldTransform(), mn, mx);
-    bp->setAabb(m.disc->getBroadphaseHandle(), mn, mx, dispatcher);
+    // The exact AABB of the pan's cylinder (axisymmetric, so spinning does not change it);
+    // Bullet's own getAabb would be a box-rotated estimate.
+    m.discShape->getAabb(m.disc->getWorldTransform(), discMin, discMax);
+    mn.setMin(discMin);
+    mx.setMax(discMax);
   }
-  for (std::size_t i = 0; i < position.size(); ++i) {
+  int active = m.disc ? 1 : 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (lost[i]) continue;
+    const btVector3 c = m.toBullet(position[i]);
+    const double h = (radius[i] + margin) * m.scale;
+    mn.setMin(c - btVector3(h, h, h));
+    mx.setMax(c + btVector3(h, h, h));
+    ++active;
+  }
+  if (!m.world || static_cast<int>(n) + 1 > m.capacity || (active > 0 && !m.insideBounds(mn, mx)))
+    m.makeWorld(mn, mx, static_cast<int>(n) + 1);
+
+  btDispatcher* dispatcher = &m.dispatcher;
+  btBroadphaseInterface* bp = m.broadphase.get();
+  if (m.disc) bp->setAabb(m.disc->getBroadphaseHandle(), discMin, discMax, dispatcher);
+  for (std::size_t i = 0; i < n; ++i) {
     btCollisionObject* object = m.beads[i].get();
-    btVector3 centre = m.toBullet(position[i]);
-    double half = (radius[i] + margin) * m.scale;
-    if (lost[i]) {  // park retired beads far from everything, each in its own place
-      centre = btVector3(1.0e7 + 10.0 * static_cast<double>(i), 1.0e7, 1.0e7);
-      half = 1.0;
+    if (lost[i]) {  // a retired bead leaves the broadphase for good
+      if (m.inWorld[i]) {
+        m.world->removeCollisionObject(object);
+        m.inWorld[i] = 0;
+      }
+      continue;
     }
+    const btVector3 centre = m.toBullet(position[i]);
+    const double half = (radius[i] + margin) * m.scale;
     const btVector3 extent(half, half, half);
+    if (!m.inWorld[i]) {
+      object->getWorldTransform().setOrigin(centre);
+      m.world->addCollisionObject(object);
+      m.inWorld[i] = 1;
+    }
     bp->setAabb(object->getBroadphaseHandle(), centre - extent, centre + extent, dispatcher);
   }
   bp->calculateOverlappingPairs(dispatcher);

@@ -25,6 +25,11 @@ namespace discsim {
 
 struct DiscSpec;
 
+/// Bullet's broadphase type. Sweep and prune (bt32BitAxisSweep3) is incremental: a rebuild
+/// costs the endpoint swaps since the last one, which the Verlet skin keeps few; the dynamic AABB
+/// tree (btDbvtBroadphase) re-collides every moved leaf and re-inserts its pairs.
+enum class BroadphaseKind { SweepAndPrune, DynamicTree };
+
 struct BroadphaseStats {
   long updates = 0;            ///< pair-cache refreshes so far
   std::size_t cachePairs = 0;  ///< bead-bead pairs in Bullet's cache at the last update
@@ -33,7 +38,8 @@ struct BroadphaseStats {
 class BulletBroadphase {
  public:
   /// scale: Bullet units per metre.
-  explicit BulletBroadphase(double scale = 100.0);
+  explicit BulletBroadphase(double scale = 100.0,
+                            BroadphaseKind kind = BroadphaseKind::SweepAndPrune);
   ~BulletBroadphase();
   BulletBroadphase(const BulletBroadphase&) = delete;
   BulletBroadphase& operator=(const BulletBroadphase&) = delete;
@@ -45,7 +51,7 @@ class BulletBroadphase {
 
   /// Sets each bead's AABB to centre +- (radius + margin) (margin in m), refreshes Bullet's pair
   /// cache and returns the bead-bead pairs (i < j) and the beads paired with the pan.
-  /// Beads with active[i] == 0 are parked far away and paired with nothing.
+  /// Beads with lost[i] != 0 are removed from the broadphase and paired with nothing.
   void update(const std::vector<Eigen::Vector3d>& position, const std::vector<double>& radius,
               const std::vector<std::uint8_t>& lost, double margin,
               std::vector<std::pair<int, int>>& beadPairs, std::vector<int>& discBeads);

@@ -47,6 +47,21 @@ void NeighborList::rebuild(std::size_t n, const std::vector<std::pair<int, int>>
   partner.swap(scratchPartner_);
   history.swap(scratchHistory_);
   touching.swap(scratchTouching_);
+  buildColumns(n);
+}
+
+void NeighborList::buildColumns(std::size_t n) {
+  columnStart.assign(n + 1, 0);
+  for (const int j : partner) ++columnStart[static_cast<std::size_t>(j) + 1];
+  for (std::size_t j = 0; j < n; ++j) columnStart[j + 1] += columnStart[j];
+  pairIndex.resize(partner.size());
+  std::vector<int>& fill = scratchStart_;  // free after the swap above
+  fill.assign(columnStart.begin(), columnStart.end() - 1);
+  // Rows are visited by increasing i, so each column comes out sorted by i.
+  const std::size_t rows = rowStart.empty() ? 0 : rowStart.size() - 1;
+  for (std::size_t i = 0; i < rows; ++i)
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k)
+      pairIndex[static_cast<std::size_t>(fill[static_cast<std::size_t>(partner[k])]++)] = k;
 }
 
 }  // namespace discsim

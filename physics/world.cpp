@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "physics/broadphase_bullet.h"
+#include "physics/thread_pool.h"
 
 namespace discsim {
 
@@ -23,7 +24,9 @@ double secondsSince(Clock::time_point t0) {
 World::World(const MaterialSet& materials, const WorldSettings& settings)
     : materials_(materials),
       settings_(settings),
-      broadphase_(std::make_unique<BulletBroadphase>(settings.broadphaseScale)) {
+      broadphase_(
+          std::make_unique<BulletBroadphase>(settings.broadphaseScale, settings.broadphase)),
+      pool_(std::make_unique<ThreadPool>(std::max(1, settings.threads))) {
   validate(materials_);
   if (!(settings_.timeStep > 0.0)) throw std::invalid_argument("time step must be > 0 s");
   if (!(settings_.skin > 0.0)) throw std::invalid_argument("skin must be > 0 m");
@@ -163,6 +166,16 @@ void World::loadState(std::istream& in) {
   readVector(in, neighbors_.partner);
   readVector(in, neighbors_.history);
   readVector(in, neighbors_.touching);
+  const bool emptyList = neighbors_.rowStart.empty() && neighbors_.partner.empty();
+  if ((!emptyList && (neighbors_.rowStart.size() != n + 1 ||
+                      neighbors_.rowStart.back() != static_cast<int>(neighbors_.partner.size()))) ||
+      neighbors_.history.size() != neighbors_.partner.size() ||
+      neighbors_.touching.size() != neighbors_.partner.size())
+    throw std::runtime_error("state file corrupt (neighbour list)");
+  for (const int j : neighbors_.partner)
+    if (j < 0 || static_cast<std::uint64_t>(j) >= n)
+      throw std::runtime_error("state file corrupt (neighbour list)");
+  if (!emptyList) neighbors_.buildColumns(static_cast<std::size_t>(n));
   readVector(in, discBeads_);
   readVector(in, positionAtBuild_);
   readVector(in, wallHistory_);
@@ -272,24 +285,36 @@ void World::advance(double duration) {
   for (long s = 0; s < steps; ++s) step();
 }
 
+namespace {
+// Energies are summed over fixed blocks of beads, then over the blocks in order: the same sums,
+// bit for bit, whatever the number of threads.
+constexpr std::size_t kEnergyBlock = 512;
+constexpr std::size_t kBeadGrain = 512;  ///< beads per chunk of work
+constexpr std::size_t kRowGrain = 128;   ///< Verlet-list rows per chunk of work
+}  // namespace
+
 void World::integrateFirstHalf() {
   ParticleStore& p = particles_;
   const double dt = settings_.timeStep, half = 0.5 * dt;
   const bool edem = settings_.rollingModel == rolling::Model::Edem;
-  double maxD2 = maxDisplacement2_;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p.invMass[i] > 0.0) {
-      p.velocity[i] += (half * p.invMass[i]) * p.force[i];
-      p.position[i] += dt * p.velocity[i];
-      maxD2 = std::max(maxD2, (p.position[i] - positionAtBuild_[i]).squaredNorm());
+  threadMax_.assign(static_cast<std::size_t>(pool_->size()), maxDisplacement2_);
+  pool_->parallelFor(p.size(), kBeadGrain, [&](std::size_t begin, std::size_t end, int thread) {
+    double maxD2 = threadMax_[static_cast<std::size_t>(thread)];
+    for (std::size_t i = begin; i < end; ++i) {
+      if (p.invMass[i] > 0.0) {
+        p.velocity[i] += (half * p.invMass[i]) * p.force[i];
+        p.position[i] += dt * p.velocity[i];
+        maxD2 = std::max(maxD2, (p.position[i] - positionAtBuild_[i]).squaredNorm());
+      }
+      if (p.invInertia[i] > 0.0) {
+        p.angularVelocity[i] += (half * p.invInertia[i]) * p.torque[i];
+        if (edem)
+          rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i], p.invInertia[i], half);
+      }
     }
-    if (p.invInertia[i] > 0.0) {
-      p.angularVelocity[i] += (half * p.invInertia[i]) * p.torque[i];
-      if (edem)
-        rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i], p.invInertia[i], half);
-    }
-  }
-  maxDisplacement2_ = maxD2;
+    threadMax_[static_cast<std::size_t>(thread)] = maxD2;
+  });
+  maxDisplacement2_ = *std::max_element(threadMax_.begin(), threadMax_.end());
 }
 
 void World::integrateSecondHalf() {
@@ -297,25 +322,57 @@ void World::integrateSecondHalf() {
   const double half = 0.5 * settings_.timeStep;
   const bool edem = settings_.rollingModel == rolling::Model::Edem;
   const Eigen::Vector3d g = settings_.gravity;
+  const std::size_t n = p.size();
+  const long blocks = static_cast<long>((n + kEnergyBlock - 1) / kEnergyBlock);
+  blockKinetic_.assign(static_cast<std::size_t>(blocks), 0.0);
+  blockPotential_.assign(static_cast<std::size_t>(blocks), 0.0);
+  blockFlagged_.assign(static_cast<std::size_t>(blocks), 0);
+  beadStatus_.resize(n);
+  pool_->parallelFor(static_cast<std::size_t>(blocks), 1, [&](std::size_t b, std::size_t, int) {
+    double kinetic = 0.0, potential = 0.0;
+    int flagged = 0;
+    const std::size_t end = std::min(n, (b + 1) * kEnergyBlock);
+    for (std::size_t i = b * kEnergyBlock; i < end; ++i) {
+      beadStatus_[i] = 0;
+      if (p.lost[i]) continue;
+      if (p.invMass[i] > 0.0) p.velocity[i] += (half * p.invMass[i]) * p.force[i];
+      if (p.invInertia[i] > 0.0) {
+        p.angularVelocity[i] += (half * p.invInertia[i]) * p.torque[i];
+        if (edem)
+          rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i], p.invInertia[i], half);
+      }
+      if (!p.position[i].allFinite() || !p.velocity[i].allFinite() ||
+          !p.angularVelocity[i].allFinite()) {
+        beadStatus_[i] = 1;
+        ++flagged;
+        continue;
+      }
+      if (disc_ && p.invMass[i] > 0.0 && !disc_->contains(p.position[i])) {
+        beadStatus_[i] = 2;
+        ++flagged;
+        continue;
+      }
+      kinetic += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
+                 0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
+      potential -= p.mass[i] * g.dot(p.position[i]);
+    }
+    blockKinetic_[b] = kinetic;
+    blockPotential_[b] = potential;
+    blockFlagged_[b] = flagged;
+  });
   double kinetic = 0.0, potential = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p.lost[i]) continue;
-    if (p.invMass[i] > 0.0) p.velocity[i] += (half * p.invMass[i]) * p.force[i];
-    if (p.invInertia[i] > 0.0) {
-      p.angularVelocity[i] += (half * p.invInertia[i]) * p.torque[i];
-      if (edem)
-        rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i], p.invInertia[i], half);
-    }
-    if (!p.position[i].allFinite() || !p.velocity[i].allFinite() ||
-        !p.angularVelocity[i].allFinite()) {
-      ++diag_.nonFinite;
-      p.lost[i] = 1;
-      p.fix(i);
-      continue;
-    }
-    if (disc_ && p.invMass[i] > 0.0 && !disc_->contains(p.position[i])) {
+  for (long b = 0; b < blocks; ++b) {
+    kinetic += blockKinetic_[static_cast<std::size_t>(b)];
+    potential += blockPotential_[static_cast<std::size_t>(b)];
+    if (blockFlagged_[static_cast<std::size_t>(b)] == 0) continue;
+    const std::size_t end = std::min(n, static_cast<std::size_t>(b + 1) * kEnergyBlock);
+    for (std::size_t i = static_cast<std::size_t>(b) * kEnergyBlock; i < end; ++i) {
+      if (beadStatus_[i] == 0) continue;
       // Retire the bead: it stops moving and takes part in nothing from now on.
-      ++diag_.beadsLost;
+      if (beadStatus_[i] == 1)
+        ++diag_.nonFinite;
+      else
+        ++diag_.beadsLost;
       p.lost[i] = 1;
       p.fix(i);
       for (std::size_t s = 0; s < wallSlots(); ++s) {
@@ -323,11 +380,7 @@ void World::integrateSecondHalf() {
         wallTouching_[i * wallSlots() + s] = 0;
       }
       neighborsStale_ = true;
-      continue;
     }
-    kinetic += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
-               0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
-    potential -= p.mass[i] * g.dot(p.position[i]);
   }
   diag_.kineticEnergy = kinetic;
   diag_.potentialEnergy = potential;
@@ -336,7 +389,7 @@ void World::integrateSecondHalf() {
 template <rolling::Model kRolling>
 void World::wallContact(std::size_t i, const WallContact& c, const PairParams& params,
                         const Eigen::Vector3d& wallVelocity, const Eigen::Vector3d& wallOmega,
-                        ContactHistory& history) {
+                        ContactHistory& history, ForceTally& tally) {
   ParticleStore& p = particles_;
   const double r = p.radius[i];
   const double arm = r - 0.5 * c.overlap;
@@ -348,14 +401,14 @@ void World::wallContact(std::size_t i, const WallContact& c, const PairParams& p
   p.force[i] += out.force;
   p.torque[i] += out.torqueI;
   p.rollingBudget[i] += out.edemBudgetI;
-  ++diag_.contactsPW;
-  diag_.maxOverlapRatio = std::max(diag_.maxOverlapRatio, 0.5 * c.overlap / r);
-  diag_.maxForcePW = std::max(diag_.maxForcePW, out.force.norm());
+  ++tally.contactsPW;
+  tally.maxOverlapRatio = std::max(tally.maxOverlapRatio, 0.5 * c.overlap / r);
+  tally.maxForcePW = std::max(tally.maxForcePW, out.force.norm());
   if (settings_.trackElasticEnergy) {
     const hertz::NormalResult hn =
         hertz::normal(params.effectiveYoungs, c.effectiveRadius, c.overlap);
     const double st = mindlin::stiffness(params.effectiveShear, c.effectiveRadius, c.overlap);
-    diag_.elasticEnergy += 0.4 * hn.force * c.overlap + 0.5 * st * history.shear.squaredNorm();
+    tally.elasticEnergy += 0.4 * hn.force * c.overlap + 0.5 * st * history.shear.squaredNorm();
   }
 }
 
@@ -365,128 +418,168 @@ void World::computeForces() {
   const std::size_t n = p.size();
   const double dt = settings_.timeStep;
   const Eigen::Vector3d g = settings_.gravity;
-  diag_.contactsPP = diag_.contactsPW = 0;
-  diag_.maxForcePP = diag_.maxForcePW = 0.0;
-  diag_.maxOverlapRatio = 0.0;
-  diag_.elasticEnergy = 0.0;
-
-  // Body forces.
-  for (std::size_t i = 0; i < n; ++i) {
-    p.force[i] = p.mass[i] * g;
-    p.torque[i].setZero();
-    p.rollingBudget[i] = 0.0;
-  }
-
-  // Particle-particle contacts over the Verlet list.
-  double maxForce = 0.0, maxOverlap = 0.0;
-  Eigen::Vector3d maxForcePoint = Eigen::Vector3d::Zero();
-  int contacts = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const int rowEnd = neighbors_.rowStart[i + 1];
-    for (int k = neighbors_.rowStart[i]; k < rowEnd; ++k) {
-      const int j = neighbors_.partner[k];
-      const Eigen::Vector3d d = p.position[i] - p.position[j];
-      const double sumRadii = p.radius[i] + p.radius[j];
-      const double dist2 = d.squaredNorm();
-      const double invMassSum = p.invMass[i] + p.invMass[j];
-      if (dist2 >= sumRadii * sumRadii || invMassSum == 0.0) {
-        if (neighbors_.touching[k]) {
-          neighbors_.history[k] = ContactHistory{};
-          neighbors_.touching[k] = 0;
-        }
-        continue;
-      }
-      const double dist = std::sqrt(dist2);
-      const Eigen::Vector3d normal = d / dist;
-      const double overlap = sumRadii - dist;
-      const double armI = p.radius[i] - 0.5 * overlap, armJ = p.radius[j] - 0.5 * overlap;
-      const ContactGeometry geom{
-          normal,           overlap, mixing::effectiveRadius(p.radius[i], p.radius[j]),
-          1.0 / invMassSum, armI,    armJ};
-      const Eigen::Vector3d relativeVelocity =
-          (p.velocity[i] - armI * p.angularVelocity[i].cross(normal)) -
-          (p.velocity[j] + armJ * p.angularVelocity[j].cross(normal));
-      const ContactKinematics kin{relativeVelocity, p.angularVelocity[i], p.angularVelocity[j],
-                                  p.invInertia[i] + p.invInertia[j]};
-      ContactHistory& h = neighbors_.history[k];
-      const ContactOutput out = evaluateContact<kRolling>(pp_, geom, kin, dt, h);
-      neighbors_.touching[k] = 1;
-      p.force[i] += out.force;
-      p.force[j] -= out.force;
-      p.torque[i] += out.torqueI;
-      p.torque[j] += out.torqueJ;
-      p.rollingBudget[i] += out.edemBudgetI;
-      p.rollingBudget[j] += out.edemBudgetJ;
-      ++contacts;
-      const double fmag2 = out.force.squaredNorm();
-      if (fmag2 > maxForce) {
-        maxForce = fmag2;
-        maxForcePoint = p.position[i] - armI * normal;
-      }
-      maxOverlap = std::max(maxOverlap, overlap / (2.0 * std::min(p.radius[i], p.radius[j])));
-      if (settings_.trackElasticEnergy) {
-        const hertz::NormalResult hn =
-            hertz::normal(pp_.effectiveYoungs, geom.effectiveRadius, overlap);
-        const double st = mindlin::stiffness(pp_.effectiveShear, geom.effectiveRadius, overlap);
-        diag_.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * h.shear.squaredNorm();
-      }
-    }
-  }
-  diag_.contactsPP = contacts;
-  diag_.maxForcePP = std::sqrt(maxForce);
-  diag_.maxForcePPPoint = maxForcePoint;
-  diag_.maxOverlapRatio = maxOverlap;
-
   const std::size_t slots = wallSlots();
-  // Pan contacts, for the beads Bullet pairs with the pan body.
-  if (disc_) {
-    std::array<WallContact, kDiscFeatureCount> found;
-    const Eigen::Vector3d omega = disc_->angularVelocity();
-    for (const int bead : discBeads_) {
-      const std::size_t i = static_cast<std::size_t>(bead);
-      if (p.lost[i]) continue;
-      const int count = disc_->contacts(p.position[i], p.radius[i], found);
-      bool inContact[kDiscFeatureCount] = {false, false, false};
-      for (int c = 0; c < count; ++c) {
-        const std::size_t slot = i * slots + static_cast<std::size_t>(found[c].feature);
-        inContact[found[c].feature] = true;
-        wallContact<kRolling>(i, found[c], pw_, disc_->wallVelocity(found[c].point), omega,
-                              wallHistory_[slot]);
-        wallTouching_[slot] = 1;
-      }
-      for (int f = 0; f < kDiscFeatureCount; ++f) {
-        const std::size_t slot = i * slots + static_cast<std::size_t>(f);
-        if (!inContact[f] && wallTouching_[slot]) {
-          wallHistory_[slot] = ContactHistory{};
-          wallTouching_[slot] = 0;
-        }
-      }
-    }
-  }
+  pairForce_.resize(neighbors_.pairCount());
+  tallies_.assign(static_cast<std::size_t>(pool_->size()), ForceTally{});
+  const Eigen::Vector3d omega = disc_ ? disc_->angularVelocity() : Eigen::Vector3d::Zero();
+  discBead_.assign(n, 0);
+  for (const int b : discBeads_) discBead_[static_cast<std::size_t>(b)] = 1;
 
-  // Plane walls.
-  for (std::size_t w = 0; w < planes_.size(); ++w) {
-    const PlaneWall& plane = planes_[w];
-    const PairParams& params = plane.particleMaterial ? pp_ : pw_;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (p.lost[i] || p.invMass[i] == 0.0) continue;
-      const std::size_t slot = i * slots + kDiscFeatureCount + w;
-      const double dist = (p.position[i] - plane.point).dot(plane.normal);
-      const double overlap = p.radius[i] - dist;
-      if (overlap <= 0.0) {
-        if (wallTouching_[slot]) {
-          wallHistory_[slot] = ContactHistory{};
-          wallTouching_[slot] = 0;
+  // 1. Particle-particle contacts over the Verlet list: each pair once, into pairForce_.
+  pool_->parallelFor(n, kRowGrain, [&](std::size_t rowBegin, std::size_t rowEnd, int thread) {
+    ForceTally& tally = tallies_[static_cast<std::size_t>(thread)];
+    for (std::size_t i = rowBegin; i < rowEnd; ++i) {
+      const int rowEnd = neighbors_.rowStart[i + 1];
+      for (int k = neighbors_.rowStart[i]; k < rowEnd; ++k) {
+        const std::size_t j = static_cast<std::size_t>(neighbors_.partner[k]);
+        const Eigen::Vector3d d = p.position[i] - p.position[j];
+        const double sumRadii = p.radius[i] + p.radius[j];
+        const double dist2 = d.squaredNorm();
+        const double invMassSum = p.invMass[i] + p.invMass[j];
+        if (dist2 >= sumRadii * sumRadii || invMassSum == 0.0) {
+          if (neighbors_.touching[k]) {
+            neighbors_.history[k] = ContactHistory{};
+            neighbors_.touching[k] = 0;
+          }
+          continue;
         }
-        continue;
+        const double dist = std::sqrt(dist2);
+        const Eigen::Vector3d normal = d * (1.0 / dist);
+        const double overlap = sumRadii - dist;
+        const double armI = p.radius[i] - 0.5 * overlap, armJ = p.radius[j] - 0.5 * overlap;
+        const ContactGeometry geom{
+            normal,           overlap, mixing::effectiveRadius(p.radius[i], p.radius[j]),
+            1.0 / invMassSum, armI,    armJ};
+        const Eigen::Vector3d relativeVelocity =
+            (p.velocity[i] - armI * p.angularVelocity[i].cross(normal)) -
+            (p.velocity[j] + armJ * p.angularVelocity[j].cross(normal));
+        const ContactKinematics kin{relativeVelocity, p.angularVelocity[i], p.angularVelocity[j],
+                                    p.invInertia[i] + p.invInertia[j]};
+        ContactHistory& h = neighbors_.history[k];
+        const ContactOutput out = evaluateContact<kRolling>(pp_, geom, kin, dt, h);
+        neighbors_.touching[k] = 1;
+        PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
+        pf.force = out.force;
+        pf.torqueI = out.torqueI;
+        pf.torqueJ = out.torqueJ;
+        pf.budgetI = out.edemBudgetI;
+        pf.budgetJ = out.edemBudgetJ;
+        ++tally.contactsPP;
+        const double fmag2 = out.force.squaredNorm();
+        if (fmag2 > tally.maxForcePP2 || (fmag2 == tally.maxForcePP2 && k < tally.maxForcePPPair)) {
+          tally.maxForcePP2 = fmag2;
+          tally.maxForcePPPair = k;
+          tally.maxForcePPPoint = p.position[i] - armI * normal;
+        }
+        tally.maxOverlapRatio =
+            std::max(tally.maxOverlapRatio, overlap / (2.0 * std::min(p.radius[i], p.radius[j])));
+        if (settings_.trackElasticEnergy) {
+          const hertz::NormalResult hn =
+              hertz::normal(pp_.effectiveYoungs, geom.effectiveRadius, overlap);
+          const double st = mindlin::stiffness(pp_.effectiveShear, geom.effectiveRadius, overlap);
+          tally.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * h.shear.squaredNorm();
+        }
       }
-      const WallContact c{static_cast<int>(w), plane.normal, overlap, p.radius[i],
-                          p.position[i] - (p.radius[i] - 0.5 * overlap) * plane.normal};
-      wallContact<kRolling>(i, c, params, plane.velocity, Eigen::Vector3d::Zero(),
-                            wallHistory_[slot]);
-      wallTouching_[slot] = 1;
     }
+  });
+
+  // 2. Each bead's forces, summed in a fixed order: gravity, the pairs of its row (as i), those
+  //    of its column (as j), the pan's features, the plane walls.
+  pool_->parallelFor(n, kBeadGrain, [&](std::size_t beadBegin, std::size_t beadEnd, int thread) {
+    ForceTally& tally = tallies_[static_cast<std::size_t>(thread)];
+    for (std::size_t i = beadBegin; i < beadEnd; ++i) {
+      Eigen::Vector3d f = p.mass[i] * g, t = Eigen::Vector3d::Zero();
+      double budget = 0.0;
+      for (int k = neighbors_.rowStart[i]; k < neighbors_.rowStart[i + 1]; ++k) {
+        if (!neighbors_.touching[k]) continue;
+        const PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
+        f += pf.force;
+        t += pf.torqueI;
+        budget += pf.budgetI;
+      }
+      for (int c = neighbors_.columnStart[i]; c < neighbors_.columnStart[i + 1]; ++c) {
+        const int k = neighbors_.pairIndex[static_cast<std::size_t>(c)];
+        if (!neighbors_.touching[k]) continue;
+        const PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
+        f -= pf.force;
+        t += pf.torqueJ;
+        budget += pf.budgetJ;
+      }
+      p.force[i] = f;
+      p.torque[i] = t;
+      p.rollingBudget[i] = budget;
+
+      // The pan, for the beads Bullet pairs with the pan body.
+      if (discBead_[i] && !p.lost[i]) {
+        std::array<WallContact, kDiscFeatureCount> found;
+        const int count = disc_->contacts(p.position[i], p.radius[i], found);
+        bool inContact[kDiscFeatureCount] = {false, false, false};
+        for (int c = 0; c < count; ++c) {
+          const std::size_t slot = i * slots + static_cast<std::size_t>(found[c].feature);
+          inContact[found[c].feature] = true;
+          wallContact<kRolling>(i, found[c], pw_, disc_->wallVelocity(found[c].point), omega,
+                                wallHistory_[slot], tally);
+          wallTouching_[slot] = 1;
+        }
+        for (int f = 0; f < kDiscFeatureCount; ++f) {
+          const std::size_t slot = i * slots + static_cast<std::size_t>(f);
+          if (!inContact[f] && wallTouching_[slot]) {
+            wallHistory_[slot] = ContactHistory{};
+            wallTouching_[slot] = 0;
+          }
+        }
+      }
+
+      // Plane walls, in wall order.
+      if (!planes_.empty() && !p.lost[i] && p.invMass[i] != 0.0) {
+        for (std::size_t w = 0; w < planes_.size(); ++w) {
+          const PlaneWall& plane = planes_[w];
+          const PairParams& params = plane.particleMaterial ? pp_ : pw_;
+          const std::size_t slot = i * slots + kDiscFeatureCount + w;
+          const double dist = (p.position[i] - plane.point).dot(plane.normal);
+          const double overlap = p.radius[i] - dist;
+          if (overlap <= 0.0) {
+            if (wallTouching_[slot]) {
+              wallHistory_[slot] = ContactHistory{};
+              wallTouching_[slot] = 0;
+            }
+            continue;
+          }
+          const WallContact c{static_cast<int>(w), plane.normal, overlap, p.radius[i],
+                              p.position[i] - (p.radius[i] - 0.5 * overlap) * plane.normal};
+          wallContact<kRolling>(i, c, params, plane.velocity, Eigen::Vector3d::Zero(),
+                                wallHistory_[slot], tally);
+          wallTouching_[slot] = 1;
+        }
+      }
+    }
+  });
+
+  // The threads' diagnostics, combined in thread order (maxima and counts do not depend on it;
+  // the elastic energy, a test diagnostic, may differ in its last bits between thread counts).
+  ForceTally total;
+  for (const ForceTally& t : tallies_) {
+    total.contactsPP += t.contactsPP;
+    total.contactsPW += t.contactsPW;
+    if (t.maxForcePPPair >= 0 &&
+        (t.maxForcePP2 > total.maxForcePP2 ||
+         (t.maxForcePP2 == total.maxForcePP2 &&
+          (total.maxForcePPPair < 0 || t.maxForcePPPair < total.maxForcePPPair)))) {
+      total.maxForcePP2 = t.maxForcePP2;
+      total.maxForcePPPair = t.maxForcePPPair;
+      total.maxForcePPPoint = t.maxForcePPPoint;
+    }
+    total.maxForcePW = std::max(total.maxForcePW, t.maxForcePW);
+    total.maxOverlapRatio = std::max(total.maxOverlapRatio, t.maxOverlapRatio);
+    total.elasticEnergy += t.elasticEnergy;
   }
+  diag_.contactsPP = total.contactsPP;
+  diag_.contactsPW = total.contactsPW;
+  diag_.maxForcePP = std::sqrt(total.maxForcePP2);
+  diag_.maxForcePPPoint = total.maxForcePPPoint;
+  diag_.maxForcePW = total.maxForcePW;
+  diag_.maxOverlapRatio = total.maxOverlapRatio;
+  diag_.elasticEnergy = total.elasticEnergy;
   diag_.maxOverlapRatioEver = std::max(diag_.maxOverlapRatioEver, diag_.maxOverlapRatio);
 }
 

@@ -18,6 +18,7 @@
 
 #include "contact_model/contact_law.h"
 #include "contact_model/materials.h"
+#include "physics/broadphase_bullet.h"
 #include "physics/disc_geometry.h"
 #include "physics/neighbor_list.h"
 #include "physics/particle_store.h"
@@ -26,14 +27,16 @@
 
 namespace discsim {
 
-class BulletBroadphase;
+class ThreadPool;
 
 struct WorldSettings {
   double timeStep = 4.0e-5;                  ///< dt (unit: s)
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< (unit: m/s^2)
   double skin = 0.5e-3;                      ///< Verlet skin (unit: m)
   rolling::Model rollingModel = rolling::Model::Edem;
-  double broadphaseScale = 100.0;   ///< Bullet units per metre
+  double broadphaseScale = 100.0;  ///< Bullet units per metre
+  BroadphaseKind broadphase = BroadphaseKind::SweepAndPrune;
+  int threads = 1;  ///< worker threads for forces and integration (results do not depend on it)
   double impactSpeed = 2.0;         ///< for the contact-time check (unit: m/s)
   bool forceTimeStep = false;       ///< run even if dt fails the check
   bool trackElasticEnergy = false;  ///< sum contact elastic energy each step
@@ -96,10 +99,26 @@ class World {
  private:
   template <rolling::Model kRolling>
   void computeForces();
+  /// One pair's contribution, kept per pair so that each bead sums its forces in a fixed order
+  /// whatever the number of threads (bit-identical results with 1 or N threads).
+  struct PairForce {
+    Eigen::Vector3d force;    ///< on i; j gets -force (unit: N)
+    Eigen::Vector3d torqueI;  ///< (unit: N m)
+    Eigen::Vector3d torqueJ;  ///< (unit: N m)
+    double budgetI, budgetJ;  ///< edem rolling torque magnitudes (unit: N m)
+  };
+  /// A thread's share of the step's contact diagnostics.
+  struct ForceTally {
+    int contactsPP = 0, contactsPW = 0;
+    double maxForcePP2 = 0.0;  ///< squared (unit: N^2)
+    long maxForcePPPair = -1;  ///< ties go to the lowest pair index, whichever thread saw it
+    Eigen::Vector3d maxForcePPPoint = Eigen::Vector3d::Zero();
+    double maxForcePW = 0.0, maxOverlapRatio = 0.0, elasticEnergy = 0.0;
+  };
   template <rolling::Model kRolling>
   void wallContact(std::size_t i, const WallContact& c, const PairParams& params,
                    const Eigen::Vector3d& wallVelocity, const Eigen::Vector3d& wallOmega,
-                   ContactHistory& history);
+                   ContactHistory& history, ForceTally& tally);
   void prepare();
   void updateNeighbors();
   void integrateFirstHalf();
@@ -113,12 +132,20 @@ class World {
   std::optional<DiscGeometry> disc_;
   std::vector<PlaneWall> planes_;
   std::unique_ptr<BulletBroadphase> broadphase_;
+  std::unique_ptr<ThreadPool> pool_;
   NeighborList neighbors_;
   std::vector<std::pair<int, int>> rawPairs_, filteredPairs_;
   std::vector<int> discBeads_;
   std::vector<Eigen::Vector3d> positionAtBuild_;
   std::vector<ContactHistory> wallHistory_;  ///< (N x wallSlots)
   std::vector<std::uint8_t> wallTouching_;   ///< (N x wallSlots)
+  std::vector<PairForce> pairForce_;         ///< (P) this step's pair contributions
+  std::vector<ForceTally> tallies_;          ///< (threads)
+  std::vector<std::uint8_t> beadStatus_;     ///< (N) 1 = non-finite, 2 = left the pan, this step
+  std::vector<double> blockKinetic_, blockPotential_;  ///< energy partial sums (blocks)
+  std::vector<int> blockFlagged_;                      ///< beads with a status, per block
+  std::vector<double> threadMax_;                      ///< (threads) partial maxima
+  std::vector<std::uint8_t> discBead_;  ///< (N) 1 = Bullet pairs the bead with the pan
   double maxDisplacement2_ = 0.0;
   bool prepared_ = false;
   bool neighborsStale_ = true;

@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: MIT
+// A fixed team of worker threads for the step's loops (fork-join, the caller takes part).
+//
+// Why not OpenMP: a DEM step is five short parallel loops (~50 us each at 4 000 beads), so the
+// team must wait for work by spinning. libgomp's default policy spins up to GOMP_SPINCOUNT
+// (300 000 iterations) without yielding; on a machine shared with other jobs a spinning thread
+// keeps its core while the thread it waits for is descheduled, and a 2-thread run fell to
+// 0.14 M particle-steps/s against 2.2 M with one thread (bench_disc, FD 5 %, load average 9).
+// OMP_WAIT_POLICY=passive avoids that but sleeps in the kernel at every barrier. Here a waiting
+// thread spins briefly (pause), then yields its core, then sleeps (std::atomic::wait), so a
+// quiet machine gets spin-speed handoffs and a busy one degrades to the one-thread speed.
+//
+// Work is split into chunks taken in any order by any thread: callers must make results
+// independent of which thread ran what (World sums per pair and per bead in fixed orders).
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <functional>
+#include <thread>
+#include <vector>
+
+namespace discsim {
+
+class ThreadPool {
+ public:
+  /// threads >= 1: the caller plus threads - 1 workers.
+  explicit ThreadPool(int threads);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  int size() const { return static_cast<int>(workers_.size()) + 1; }
+
+  /// Calls body(begin, end, thread) over [0, count) in chunks of `grain` items, on every thread
+  /// of the team (thread in [0, size())); returns when all chunks are done.
+  template <class Body>
+  void parallelFor(std::size_t count, std::size_t grain, Body&& body) {
+    if (count == 0) return;
+    if (workers_.empty() || count <= grain) {
+      body(std::size_t{0}, count, 0);
+      return;
+    }
+    const std::size_t chunks = (count + grain - 1) / grain;
+    std::atomic<std::size_t> next{0};
+    run([&](int thread) {
+      for (std::size_t c = next.fetch_add(1, std::memory_order_relaxed); c < chunks;
+           c = next.fetch_add(1, std::memory_order_relaxed)) {
+        const std::size_t begin = c * grain;
+        body(begin, std::min(count, begin + grain), thread);
+      }
+    });
+  }
+
+  /// Calls job(thread) once on each thread of the team and waits for all.
+  void run(const std::function<void(int)>& job);
+
+ private:
+  void workerLoop(int thread);
+
+  std::vector<std::thread> workers_;
+  const std::function<void(int)>* job_ = nullptr;
+  std::atomic<unsigned> generation_{0};  ///< bumped to hand out a job (or to stop)
+  std::atomic<int> pending_{0};          ///< workers still running the current job
+  bool stop_ = false;
+};
+
+}  // namespace discsim
