@@ -15,6 +15,7 @@
 
 #include "atomic_file.h"
 #include "contact_model/registry.h"
+#include "physics/thread_pool.h"
 #include "regimes/departure_angle.h"
 #include "regimes/velocity_profile.h"
 #include "steady_state.h"
@@ -233,7 +234,8 @@ int runCase(const RunRequest& request, std::ostream& console) {
       throw InputError(work.string() + " holds an unfinished run: continue it with --resume " +
                        out.string() + " or remove it");
   }
-  const DiscCase c = config.toDiscCase();  // validates
+  DiscCase c = config.toDiscCase();  // validates
+  c.world.threads = request.threads > 0 ? request.threads : defaultThreadCount();
   if (!resumed) {
     fs::remove_all(work);
     fs::create_directories(work / "vtu");
@@ -431,6 +433,7 @@ int runCase(const RunRequest& request, std::ostream& console) {
   j["non_finite"] = d.nonFinite;
   j["max_overlap_ratio"] = d.maxOverlapRatioEver;
   j["wall_time_s"] = wallTotal;
+  j["threads"] = c.world.threads;
   j["particle_steps_per_s"] =
       static_cast<double>(beads) * static_cast<double>(d.step) / std::max(wallTotal, 1e-9);
   j["warnings"] = warnings;

@@ -30,6 +30,7 @@ struct RunRequest {
   std::filesystem::path out;  ///< final output directory
   bool resume = false;        ///< continue OUT.partial from its checkpoint
   bool progress = true;       ///< live progress line on stderr
+  int threads = 0;            ///< worker threads; 0 = DISCSIM_THREADS or all cores
   double stopAfterWallSeconds =
       0.0;  ///< testing aid: stop (as if killed) after this much wall time
 };

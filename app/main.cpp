@@ -97,6 +97,11 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "output directory (default runs/<timestamp>)");
   run->add_option("--resume", resume, "continue the unfinished run OUT from its checkpoint");
   run->add_flag("--no-progress", quiet, "no live progress line on stderr");
+  int threads = 0;
+  run->add_option("--threads", threads,
+                  "worker threads (results are bit-identical for any count); default "
+                  "$DISCSIM_THREADS or all cores")
+      ->check(CLI::Range(1, 1024));
   run->footer(
       "\n" + discsim::caseKeyHelp() +
       "\nExamples:\n  discsim run\n  discsim run assets/cases/study-centre.toml --rs 30 --time 30 "
@@ -143,6 +148,7 @@ int main(int argc, char** argv) {
     if (*run) {
       discsim::RunRequest request;
       request.progress = !quiet;
+      request.threads = threads;
       if (!resume.empty()) {
         request.resume = true;
         request.out = resume;

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "physics/thread_pool.h"
 
+#include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
@@ -37,6 +39,14 @@ void waitUntil(Pred pred, const std::atomic<unsigned>* word, unsigned seen) {
 }
 
 }  // namespace
+
+int defaultThreadCount() {
+  if (const char* env = std::getenv("DISCSIM_THREADS")) {
+    const int n = std::atoi(env);
+    if (n >= 1) return n;
+  }
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
 
 ThreadPool::ThreadPool(int threads) {
   if (threads < 1) throw std::invalid_argument("thread count must be >= 1");

@@ -22,6 +22,9 @@
 
 namespace discsim {
 
+/// The default team size: $DISCSIM_THREADS if set (>= 1), else the hardware threads (>= 1).
+int defaultThreadCount();
+
 class ThreadPool {
  public:
   /// threads >= 1: the caller plus threads - 1 workers.

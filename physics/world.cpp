@@ -328,38 +328,43 @@ void World::integrateSecondHalf() {
   blockPotential_.assign(static_cast<std::size_t>(blocks), 0.0);
   blockFlagged_.assign(static_cast<std::size_t>(blocks), 0);
   beadStatus_.resize(n);
-  pool_->parallelFor(static_cast<std::size_t>(blocks), 1, [&](std::size_t b, std::size_t, int) {
-    double kinetic = 0.0, potential = 0.0;
-    int flagged = 0;
-    const std::size_t end = std::min(n, (b + 1) * kEnergyBlock);
-    for (std::size_t i = b * kEnergyBlock; i < end; ++i) {
-      beadStatus_[i] = 0;
-      if (p.lost[i]) continue;
-      if (p.invMass[i] > 0.0) p.velocity[i] += (half * p.invMass[i]) * p.force[i];
-      if (p.invInertia[i] > 0.0) {
-        p.angularVelocity[i] += (half * p.invInertia[i]) * p.torque[i];
-        if (edem)
-          rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i], p.invInertia[i], half);
-      }
-      if (!p.position[i].allFinite() || !p.velocity[i].allFinite() ||
-          !p.angularVelocity[i].allFinite()) {
-        beadStatus_[i] = 1;
-        ++flagged;
-        continue;
-      }
-      if (disc_ && p.invMass[i] > 0.0 && !disc_->contains(p.position[i])) {
-        beadStatus_[i] = 2;
-        ++flagged;
-        continue;
-      }
-      kinetic += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
-                 0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
-      potential -= p.mass[i] * g.dot(p.position[i]);
-    }
-    blockKinetic_[b] = kinetic;
-    blockPotential_[b] = potential;
-    blockFlagged_[b] = flagged;
-  });
+  pool_->parallelFor(static_cast<std::size_t>(blocks), 1,
+                     [&](std::size_t blockBegin, std::size_t blockEnd, int) {
+                       for (std::size_t b = blockBegin; b < blockEnd; ++b) {
+                         double kinetic = 0.0, potential = 0.0;
+                         int flagged = 0;
+                         const std::size_t end = std::min(n, (b + 1) * kEnergyBlock);
+                         for (std::size_t i = b * kEnergyBlock; i < end; ++i) {
+                           beadStatus_[i] = 0;
+                           if (p.lost[i]) continue;
+                           if (p.invMass[i] > 0.0)
+                             p.velocity[i] += (half * p.invMass[i]) * p.force[i];
+                           if (p.invInertia[i] > 0.0) {
+                             p.angularVelocity[i] += (half * p.invInertia[i]) * p.torque[i];
+                             if (edem)
+                               rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i],
+                                                        p.invInertia[i], half);
+                           }
+                           if (!p.position[i].allFinite() || !p.velocity[i].allFinite() ||
+                               !p.angularVelocity[i].allFinite()) {
+                             beadStatus_[i] = 1;
+                             ++flagged;
+                             continue;
+                           }
+                           if (disc_ && p.invMass[i] > 0.0 && !disc_->contains(p.position[i])) {
+                             beadStatus_[i] = 2;
+                             ++flagged;
+                             continue;
+                           }
+                           kinetic += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
+                                      0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
+                           potential -= p.mass[i] * g.dot(p.position[i]);
+                         }
+                         blockKinetic_[b] = kinetic;
+                         blockPotential_[b] = potential;
+                         blockFlagged_[b] = flagged;
+                       }
+                     });
   double kinetic = 0.0, potential = 0.0;
   for (long b = 0; b < blocks; ++b) {
     kinetic += blockKinetic_[static_cast<std::size_t>(b)];

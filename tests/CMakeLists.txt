@@ -7,11 +7,11 @@ file(GLOB PHYSICS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/*_
 
 add_executable(contact_model_tests ${CONTACT_TESTS})
 target_link_libraries(contact_model_tests PRIVATE discsim_physics GTest::gtest_main)
-gtest_discover_tests(contact_model_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(contact_model_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT DISCSIM_THREADS=1)
 
 add_executable(physics_tests ${PHYSICS_TESTS})
 target_link_libraries(physics_tests PRIVATE discsim_physics GTest::gtest_main)
-gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT DISCSIM_THREADS=1)
 
 foreach(suite regimes app)
   file(GLOB SUITE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/*_test.cpp)
@@ -21,6 +21,6 @@ foreach(suite regimes app)
     target_compile_definitions(${suite}_tests PRIVATE DISCSIM_BINARY="$<TARGET_FILE:discsim>"
                                DISCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${suite}_tests discsim)
-    gtest_discover_tests(${suite}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+    gtest_discover_tests(${suite}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ENVIRONMENT DISCSIM_THREADS=1)
   endif()
 endforeach()

@@ -1,0 +1,77 @@
+// The thread count changes how fast a run goes, never what it computes: forces are kept per pair
+// and summed per bead in a fixed order, energies over fixed blocks (physics/world.cpp), so runs
+// with 1, 2 and 3 threads give bit-identical trajectories.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
+
+#include "physics/disc_setup.h"
+#include "physics/thread_pool.h"
+
+namespace discsim {
+namespace {
+
+/// FNV-1a over the raw bytes of the bead state.
+std::uint64_t stateHash(const World& w) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](const std::vector<Eigen::Vector3d>& v) {
+    const auto* bytes = reinterpret_cast<const unsigned char*>(v.data());
+    for (std::size_t k = 0; k < v.size() * sizeof(v[0]); ++k) h = (h ^ bytes[k]) * 1099511628211ULL;
+  };
+  mix(w.particles().position);
+  mix(w.particles().velocity);
+  mix(w.particles().angularVelocity);
+  return h;
+}
+
+struct Outcome {
+  std::uint64_t hash;
+  double kinetic, maxForce;
+  int contacts;
+};
+
+Outcome runWith(int threads, rolling::Model model) {
+  DiscCase c;
+  c.fillFraction = 0.012;  // ~1 000 beads: several chunks of work per loop
+  c.disc.inclination = 0.9;
+  c.world.threads = threads;
+  c.world.rollingModel = model;
+  auto world = makeDiscWorld(c);
+  world->advance(0.05);  // the bed falls in and collides
+  world->disc()->setAngularSpeed(4.0);
+  world->advance(0.02);
+  const StepDiagnostics& d = world->diagnostics();
+  return {stateHash(*world), d.kineticEnergy, d.maxForcePP, d.contactsPP};
+}
+
+TEST(Threads, TrajectoryIsBitIdenticalForOneTwoAndThreeThreads) {
+  for (rolling::Model model : {rolling::Model::Edem, rolling::Model::Cdt}) {
+    const Outcome one = runWith(1, model), two = runWith(2, model), three = runWith(3, model);
+    EXPECT_GT(one.contacts, 500);  // a bed in contact, not beads in free fall
+    EXPECT_EQ(one.hash, two.hash);
+    EXPECT_EQ(one.hash, three.hash);
+    EXPECT_EQ(one.kinetic, two.kinetic);
+    EXPECT_EQ(one.maxForce, three.maxForce);
+    EXPECT_EQ(one.contacts, two.contacts);
+  }
+}
+
+TEST(Threads, PoolRunsEveryChunkExactlyOnce) {
+  ThreadPool pool(3);
+  EXPECT_EQ(pool.size(), 3);
+  std::vector<int> hits(10007, 0);
+  std::vector<int> perThread(3, 0);
+  for (int round = 0; round < 50; ++round)
+    pool.parallelFor(hits.size(), 64, [&](std::size_t begin, std::size_t end, int thread) {
+      for (std::size_t i = begin; i < end; ++i) ++hits[i];
+      perThread[static_cast<std::size_t>(thread)] += static_cast<int>(end - begin);
+    });
+  for (int h : hits) ASSERT_EQ(h, 50);
+  EXPECT_EQ(perThread[0] + perThread[1] + perThread[2], 50 * 10007);
+}
+
+TEST(Threads, BadThreadCountIsRejected) { EXPECT_THROW(ThreadPool(0), std::invalid_argument); }
+
+}  // namespace
+}  // namespace discsim
