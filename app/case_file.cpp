@@ -41,6 +41,9 @@ const std::vector<CaseKey>& caseKeys() {
        "rolling), epsd2 (spring-limited)"},
       {"run.settle_max_s", "s", 2.0, 0.0, 100.0, true, false,
        "cap on the settling phase with the pan at rest"},
+      {"run.settle_min_s", "s", 0.0, 0.0, 100.0, false, false,
+       "minimum settling time (settle_min_s = settle_max_s settles for exactly that long, as "
+       "bench/compare-liggghts does)"},
       {"pan.diameter_m", "m", 0.35, 0.0, 10.0, true, false, "inner diameter D of the pan"},
       {"pan.depth_m", "m", 0.20, 0.0, 10.0, true, false, "rim length L (base to lip)"},
       {"beads.diameter_m", "m", 6.35e-3, 0.0, 1.0, true, false, "bead diameter d"},
@@ -286,6 +289,7 @@ DiscCase CaseConfig::toDiscCase() const {
   c.world.rollingModel = parseRollingModel(text("run.rolling_model"));
   c.seed = static_cast<std::uint64_t>(integer("run.seed"));
   c.maxSettleTime = number("run.settle_max_s");
+  c.minSettleTime = number("run.settle_min_s");
   return c;
 }
 
@@ -298,6 +302,10 @@ void CaseConfig::validate() const {
     throw InputError("run.window_s = " + formatValue(values_.at("run.window_s")) +
                      " s is longer than run.time_s = " + formatValue(values_.at("run.time_s")) +
                      " s; valid: (0, run.time_s]");
+  if (number("run.settle_min_s") > number("run.settle_max_s"))
+    throw InputError("run.settle_min_s = " + formatValue(values_.at("run.settle_min_s")) +
+                     " s is longer than run.settle_max_s = " +
+                     formatValue(values_.at("run.settle_max_s")) + " s; valid: [0, settle_max_s]");
   if (number("beads.diameter_m") * 4.0 > number("pan.depth_m"))
     throw InputError("beads.diameter_m must be below a quarter of pan.depth_m");
   if (!flag("run.force_time_step")) {

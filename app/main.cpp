@@ -137,6 +137,13 @@ int main(int argc, char** argv) {
   exportCase.add(lig, true);
   lig->add_option("--out", exportOut, "directory to write in.discsim and pan.stl into")
       ->capture_default_str();
+  discsim::LiggghtsExportOptions exportOptions;
+  lig->add_option("--settle", exportOptions.settleTime,
+                  "settling time with the pan at rest, s (default run.settle_max_s; "
+                  "bench/compare-liggghts passes discsim's own settling time)")
+      ->check(CLI::Range(0.0, 100.0));
+  lig->add_flag("--surface-velocity", exportOptions.surfaceVelocity,
+                "spin the pan as a surface velocity instead of moving the mesh");
 
   try {
     app.parse(argc, argv);
@@ -201,7 +208,8 @@ int main(int argc, char** argv) {
     }
     if (*lig) {
       const CaseConfig config = exportCase.resolve();
-      discsim::exportLiggghts(config.toDiscCase(), config.number("run.time_s"), exportOut);
+      discsim::exportLiggghts(config.toDiscCase(), config.number("run.time_s"), exportOut,
+                              exportOptions);
       std::cout << "wrote " << exportOut << "/in.discsim and " << exportOut << "/pan.stl\n";
       return 0;
     }

@@ -33,7 +33,7 @@ double settleBed(World& world, const DiscCase& c,
       peak = std::max(peak, world.diagnostics().kineticEnergy / n);
     }
     if (progress) progress(world);
-    if (peak < c.settledKineticPerBead) break;
+    if (peak < c.settledKineticPerBead && world.time() - start >= c.minSettleTime - 1e-12) break;
   }
   return world.time() - start;
 }

@@ -22,14 +22,16 @@ struct DiscCase {
   double insertionGap = 0.10;             ///< lattice spacing d (1 + gap) at insertion
   std::uint64_t seed = 1;                 ///< insertion jitter
   double maxSettleTime = 2.0;             ///< cap on the settling phase (unit: s)
+  double minSettleTime = 0.0;             ///< settle at least this long (unit: s)
   double settledKineticPerBead = 1.0e-8;  ///< settled when KE / N below this (unit: J)
 };
 
 /// A world holding the pan and N = beadsForFillDegree(...) beads placed without overlap.
 std::unique_ptr<World> makeDiscWorld(const DiscCase& c);
 
-/// Steps with the pan at rest until KE per bead stays below the threshold over 0.05 s or the
-/// cap is reached; returns the settling time (s). progress(t) is called every ~0.05 s.
+/// Steps with the pan at rest until KE per bead stays below the threshold over 0.05 s (and at
+/// least minSettleTime has passed) or the cap is reached; returns the settling time (s).
+/// progress(t) is called every ~0.05 s.
 double settleBed(World& world, const DiscCase& c,
                  const std::function<void(const World&)>& progress = {});
 
