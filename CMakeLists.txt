@@ -82,6 +82,8 @@ target_link_libraries(discsim PRIVATE discsim_app)
 
 add_executable(bench_disc bench/bench_disc.cpp)
 target_link_libraries(bench_disc PRIVATE discsim_app)
+add_executable(bench_scaling bench/bench_scaling.cpp)
+target_link_libraries(bench_scaling PRIVATE discsim_app)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -4,6 +4,7 @@
 #include <btBulletCollisionCommon.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <stdexcept>
 
@@ -21,41 +22,42 @@ struct BulletBroadphase::Impl {
   btDefaultCollisionConfiguration configuration;
   btCollisionDispatcher dispatcher{&configuration};
   // Created at the first update: the sweep-and-prune broadphase needs the world's bounds and a
-  // handle capacity; both are re-made (and every object re-added) when outgrown.
+  // handle capacity; both are re-made (and every proxy re-created) when outgrown.
   std::unique_ptr<btBroadphaseInterface> broadphase;
-  std::unique_ptr<btCollisionWorld> world;
+  std::unique_ptr<btCollisionWorld> world;  ///< holds the pan, the kinematic body
   btVector3 boundsMin{0, 0, 0}, boundsMax{0, 0, 0};
   int capacity = 0;
-  btSphereShape unitSphere{1.0};
-  std::vector<std::unique_ptr<btCollisionObject>> beads;
-  std::vector<std::uint8_t> inWorld;  ///< bead object is in the broadphase (not retired)
+  // Beads are bare broadphase proxies (88 bytes each, against 624 for a btCollisionObject):
+  // Bullet never needs their shapes, only their AABBs. A proxy's client object encodes the bead
+  // index (index + 1, never a valid pointer); the pan's is its btCollisionObject.
+  std::vector<btBroadphaseProxy*> beads;  ///< nullptr = not in the broadphase (retired)
   std::unique_ptr<btCylinderShapeZ> discShape;
   std::unique_ptr<btCollisionObject> disc;
 
   Impl(double s, BroadphaseKind k) : scale(s), kind(k) {}
   ~Impl() { clearWorld(); }
 
+  static void* beadTag(std::size_t i) {
+    return reinterpret_cast<void*>(static_cast<std::uintptr_t>(i) + 1);
+  }
+  int indexOf(const btBroadphaseProxy* proxy) const {
+    if (disc && proxy->m_clientObject == disc.get()) return kDiscIndex;
+    return static_cast<int>(reinterpret_cast<std::uintptr_t>(proxy->m_clientObject) - 1);
+  }
   btVector3 toBullet(const Eigen::Vector3d& v) const {
     return btVector3(v.x() * scale, v.y() * scale, v.z() * scale);
   }
+  void removeBead(std::size_t i) {
+    if (!beads[i]) return;
+    broadphase->destroyProxy(beads[i], &dispatcher);
+    beads[i] = nullptr;
+  }
   void clearWorld() {
     if (!world) return;
-    for (std::size_t i = 0; i < beads.size(); ++i)
-      if (inWorld[i]) world->removeCollisionObject(beads[i].get());
+    for (std::size_t i = 0; i < beads.size(); ++i) removeBead(i);
     if (disc) world->removeCollisionObject(disc.get());
-    std::fill(inWorld.begin(), inWorld.end(), 0);
     world.reset();
     broadphase.reset();
-  }
-  void makeBead(int index) {
-    auto object = std::make_unique<btCollisionObject>();
-    object->setCollisionShape(&unitSphere);
-    object->setUserIndex(index);
-    object->setActivationState(DISABLE_DEACTIVATION);
-    object->setCollisionFlags(object->getCollisionFlags() |
-                              btCollisionObject::CF_NO_CONTACT_RESPONSE);
-    beads.push_back(std::move(object));
-    inWorld.push_back(0);
   }
   bool insideBounds(const btVector3& mn, const btVector3& mx) const {
     for (int a = 0; a < 3; ++a)
@@ -121,7 +123,7 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
                               std::vector<int>& discBeads) {
   Impl& m = *impl_;
   const std::size_t n = position.size();
-  while (m.beads.size() < n) m.makeBead(static_cast<int>(m.beads.size()));
+  if (m.beads.size() < n) m.beads.resize(n, nullptr);
 
   // Bounds of everything that takes part; a broadphase that no longer holds them is re-made.
   btVector3 mn(1e300, 1e300, 1e300), mx(-1e300, -1e300, -1e300);
@@ -149,23 +151,19 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
   btBroadphaseInterface* bp = m.broadphase.get();
   if (m.disc) bp->setAabb(m.disc->getBroadphaseHandle(), discMin, discMax, dispatcher);
   for (std::size_t i = 0; i < n; ++i) {
-    btCollisionObject* object = m.beads[i].get();
     if (lost[i]) {  // a retired bead leaves the broadphase for good
-      if (m.inWorld[i]) {
-        m.world->removeCollisionObject(object);
-        m.inWorld[i] = 0;
-      }
+      m.removeBead(i);
       continue;
     }
     const btVector3 centre = m.toBullet(position[i]);
     const double half = (radius[i] + margin) * m.scale;
     const btVector3 extent(half, half, half);
-    if (!m.inWorld[i]) {
-      object->getWorldTransform().setOrigin(centre);
-      m.world->addCollisionObject(object);
-      m.inWorld[i] = 1;
-    }
-    bp->setAabb(object->getBroadphaseHandle(), centre - extent, centre + extent, dispatcher);
+    if (!m.beads[i])
+      m.beads[i] = bp->createProxy(centre - extent, centre + extent, SPHERE_SHAPE_PROXYTYPE,
+                                   Impl::beadTag(i), btBroadphaseProxy::DefaultFilter,
+                                   btBroadphaseProxy::AllFilter, dispatcher);
+    else
+      bp->setAabb(m.beads[i], centre - extent, centre + extent, dispatcher);
   }
   bp->calculateOverlappingPairs(dispatcher);
 
@@ -175,9 +173,7 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
   const btBroadphasePairArray& pairs = cache->getOverlappingPairArray();
   std::size_t beadBead = 0;
   for (int k = 0; k < pairs.size(); ++k) {
-    const auto* a = static_cast<const btCollisionObject*>(pairs[k].m_pProxy0->m_clientObject);
-    const auto* b = static_cast<const btCollisionObject*>(pairs[k].m_pProxy1->m_clientObject);
-    int i = a->getUserIndex(), j = b->getUserIndex();
+    int i = m.indexOf(pairs[k].m_pProxy0), j = m.indexOf(pairs[k].m_pProxy1);
     if (i == kDiscIndex || j == kDiscIndex) {
       const int bead = i == kDiscIndex ? j : i;
       if (!lost[bead]) discBeads.push_back(bead);

@@ -2,10 +2,15 @@
 // Candidate pairs from Bullet's broadphase. The only file of discsim that sees Bullet.
 //
 // Design (measured with Debian's Bullet 3.24, double precision):
-//  - A btCollisionWorld owns one btCollisionObject per bead (btSphereShape) and one kinematic
-//    object for the pan (btCylinderShapeZ holding the pan's true pose). Its dynamics world,
-//    narrowphase, manifolds and solver are never used: we set every AABB ourselves and read
-//    Bullet's overlapping-pair cache (a "pass over the pair cache" instead of a near callback).
+//  - A btCollisionWorld holds the pan as a kinematic btCollisionObject (btCylinderShapeZ with
+//    the pan's true pose); each bead is a bare broadphase proxy (88 bytes, where a
+//    btCollisionObject takes 624). Bullet's narrowphase, manifolds and solver are never used:
+//    we set every AABB ourselves and read Bullet's overlapping-pair cache (a "pass over the pair
+//    cache" instead of a near callback).
+//  - The default broadphase is sweep and prune (bt32BitAxisSweep3, bounds from the pan and the
+//    beads, re-made when outgrown): incremental, so a rebuild costs the endpoint swaps since the
+//    last one. At FD 5 % it rebuilt in 4.1 ms against 8.1 ms for btDbvtBroadphase, whose
+//    pair cache re-inserts every moved leaf's pairs (bench_disc --broadphase sap,dbvt).
 //  - btCollisionWorld::updateAabbs would inflate each AABB by gContactBreakingThreshold (0.02 m,
 //    three bead radii), so it is not called; AABBs are set with btBroadphaseInterface::setAabb.
 //  - btDbvtBroadphase fattens its leaves by a fixed 0.05 (Bullet units). In SI that is 50 mm and

@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: MIT
+// Cost against bead count (not a test): the study's case (FD 5 %, AI 50 deg, RS 10 rpm, measured
+// parameters, dt 4e-5 s) in pans scaled so that FD stays 5 %: D = 0.35 m (N / 4306)^(1/3), with
+// the study's depth-to-diameter ratio (1 m diameter at 100 000 beads). Each size runs in its own
+// child process so that its peak memory (getrusage maxrss) is its own. Memory per bead: the
+// resident size after the timed steps, and the peak (filling builds every lattice site of the
+// pan for a moment), each less the process's size before building the world, over N.
+//
+//   bench_scaling [--beads 1000,5000,20000,100000] [--threads 1] [--settle 0.2] [--warmup 0.1]
+//                 [--measure 0.04]
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "case_file.h"
+
+namespace {
+
+long maxRssKiB() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+long currentRssKiB() {
+  long pages = 0, resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
+
+struct Result {
+  double beads, diameter, rate, usPerStep, pairsPerBead, stepsPerBuild, peakPerBead,
+      residentPerBead;
+};
+
+Result measure(long target, int threads, double settle, double warmup, double seconds) {
+  const double scale = std::cbrt(static_cast<double>(target) / 4306.0);
+  discsim::CaseConfig config;
+  config.set("run.fill_degree_percent", discsim::CaseValue(5.0));
+  config.set("run.inclination_deg", discsim::CaseValue(50.0));
+  config.set("run.speed_rpm", discsim::CaseValue(10.0));
+  config.set("pan.diameter_m", discsim::CaseValue(0.35 * scale));
+  config.set("pan.depth_m", discsim::CaseValue(0.20 * scale));
+  config.set("run.settle_max_s", discsim::CaseValue(settle));
+  discsim::DiscCase c = config.toDiscCase();
+  c.world.threads = threads;
+  const long before = currentRssKiB();
+  auto world = discsim::makeDiscWorld(c);
+  discsim::settleBed(*world, c);
+  world->disc()->setAngularSpeed(c.spinSpeed);
+  world->advance(warmup);
+  const discsim::StepDiagnostics d0 = world->diagnostics();
+  const long steps = std::max(1L, std::lround(seconds / c.world.timeStep));
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long s = 0; s < steps; ++s) world->step();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const discsim::StepDiagnostics& d = world->diagnostics();
+  const double n = static_cast<double>(world->particles().size());
+  const long builds = d.listBuilds - d0.listBuilds;
+  return {n,
+          2.0 * c.disc.radius,
+          n * static_cast<double>(steps) / wall,
+          1e6 * wall / static_cast<double>(steps),
+          d.candidatePairsPerBead,
+          builds > 0 ? static_cast<double>(steps) / static_cast<double>(builds) : 0.0,
+          1024.0 * static_cast<double>(maxRssKiB() - before) / n,
+          1024.0 * static_cast<double>(currentRssKiB() - before) / n};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_scaling - particle-steps/s and memory from 1 000 to 100 000 beads"};
+  std::vector<long> sizes{1000, 5000, 20000, 100000};
+  int threads = 1;
+  double settle = 0.2, warmup = 0.1, seconds = 0.04;
+  app.add_option("--beads", sizes, "bead counts (list)")->delimiter(',')->capture_default_str();
+  app.add_option("--threads", threads, "worker threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--settle", settle, "settling time (cap), s")->capture_default_str();
+  app.add_option("--warmup", warmup, "spinning before timing, s")->capture_default_str();
+  app.add_option("--measure", seconds, "timed simulated time, s")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  std::printf("%8s %7s %11s %9s %10s %10s %10s %10s\n", "beads", "D_m", "Mpsteps/s", "us/step",
+              "pairs/bead", "steps/bld", "B/bead", "peakB/bead");
+  std::fflush(stdout);
+  double reference = 0.0;
+  for (long target : sizes) {
+    int fds[2];
+    if (pipe(fds) != 0) return 1;
+    const pid_t child = fork();
+    if (child == 0) {
+      close(fds[0]);
+      const Result r = measure(target, threads, settle, warmup, seconds);
+      if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(1);
+      _exit(0);
+    }
+    close(fds[1]);
+    Result r{};
+    const bool ok = read(fds[0], &r, sizeof r) == static_cast<ssize_t>(sizeof r);
+    close(fds[0]);
+    int status = 0;
+    waitpid(child, &status, 0);
+    if (!ok) {
+      std::fprintf(stderr, "bench_scaling: the run with %ld beads failed\n", target);
+      return 1;
+    }
+    if (reference == 0.0) reference = r.rate;
+    std::printf("%8.0f %7.3f %11.2f %9.1f %10.2f %10.1f %10.0f %10.0f   (%.0f %% of the first)\n",
+                r.beads, r.diameter, 1e-6 * r.rate, r.usPerStep, r.pairsPerBead, r.stepsPerBuild,
+                r.residentPerBead, r.peakPerBead, 100.0 * r.rate / reference);
+    std::fflush(stdout);
+  }
+  return 0;
+}
