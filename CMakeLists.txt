@@ -17,6 +17,8 @@ option(DISCSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(DISCSIM_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# sqrt needs no errno: without this GCC checks every square root's argument and branches to libm.
+add_compile_options(-fno-math-errno)
 if(DISCSIM_WERROR)
   add_compile_options(-Werror)
 endif()

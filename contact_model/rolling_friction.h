@@ -38,8 +38,9 @@ inline double edemTorqueMagnitude(double mu, double normalForce, double arm) {
 
 /// edem: applies a torque budget (N m) over dt to omega, never reversing it (rad/s).
 inline void applyEdemBudget(Eigen::Vector3d& omega, double budget, double invInertia, double dt) {
-  const double speed = omega.norm();
   const double reduction = budget * invInertia * dt;
+  if (reduction == 0.0) return;  // no rolling contact: omega is left exactly as it is
+  const double speed = omega.norm();
   if (speed <= reduction) {
     omega.setZero();
   } else {

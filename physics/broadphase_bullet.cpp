@@ -4,8 +4,8 @@
 #include <btBulletCollisionCommon.h>
 
 #include <algorithm>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 
 #include "physics/disc_geometry.h"

@@ -44,8 +44,11 @@ int DiscGeometry::contacts(const Eigen::Vector3d& x, double r,
   const Eigen::Vector3d d = x - spec_.origin;
   const double z = d.dot(e3_);
   const Eigen::Vector3d radial = d - z * e3_;
-  const double rho = radial.norm();
   const double R = spec_.radius;
+  const double rho2 = radial.squaredNorm();
+  // Most beads touch nothing: clear of the base, inside the rim, below the lip.
+  if (z >= r && z <= spec_.depth && R > r && rho2 <= (R - r) * (R - r)) return 0;
+  const double rho = std::sqrt(rho2);
   int count = 0;
 
   // Flat base (plane z = 0), inside the rim.
