@@ -68,6 +68,17 @@ add_library(discsim_regimes STATIC ${REGIME_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(discsim_regimes PUBLIC discsim_physics)
 set_target_properties(discsim_regimes PROPERTIES LINKER_LANGUAGE CXX)
 
+# render: PNG files (libpng), plots (PLplot, its own library so that a plot does not pull in
+# OSMesa) and images (OSMesa). They take plain data and never see the simulator.
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+add_library(discsim_png STATIC render/png_io.cpp)
+target_include_directories(discsim_png PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(discsim_png PRIVATE PkgConfig::PNG)
+add_library(discsim_plot STATIC render/plot.cpp)
+target_include_directories(discsim_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(discsim_plot PRIVATE PkgConfig::PLPLOT)
+
 # app: case files, runs, outputs, the command line's pieces (everything in app/ but main.cpp).
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 list(REMOVE_ITEM APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
