@@ -96,7 +96,7 @@ std::pair<double, double> rangeOr(const std::optional<std::pair<double, double>>
 /// One PLplot stream drawing into `file` (RAII: plend1 in the destructor writes the PNG).
 class Stream {
  public:
-  Stream(const fs::path& file, int width, int height) {
+  Stream(const fs::path& file, int width, int height, int panels) {
     PLINT stream = 0;
     plmkstrm(&stream);
     plsdev("pngcairo");
@@ -116,8 +116,9 @@ class Stream {
     const PLFLT b[5] = {0.329, 0.546, 0.551, 0.383, 0.144};
     plscmap1n(256);
     plscmap1l(1, 5, pos, r, g, b, nullptr);
+    plssub(1, panels);
     plinit();
-    pladv(0);
+    if (panels == 1) pladv(0);
     plschr(0.0, 1.1);
   }
   ~Stream() { plend1(); }
@@ -141,7 +142,7 @@ bool haveDevice(const char* name) {
 
 /// Runs `draw` on a stream writing a temporary file beside `path`, then renames it over `path`.
 template <class Draw>
-void writePng(const fs::path& path, int width, int height, Draw&& draw) {
+void writePng(const fs::path& path, int width, int height, Draw&& draw, int panels = 1) {
   static std::atomic<unsigned> counter{0};
   const fs::path tmp = path.string() + ".tmp-" + std::to_string(::getpid()) + "-" +
                        std::to_string(counter++) + ".png";
@@ -154,7 +155,7 @@ void writePng(const fs::path& path, int width, int height, Draw&& draw) {
   else
     throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(errno));
   {
-    Stream stream(tmp, width, height);
+    Stream stream(tmp, width, height, panels);
     draw();
   }
   std::error_code ec;
@@ -198,7 +199,37 @@ struct LegendEntry {
   const char* glyph;
 };
 
-void drawLegend(const std::vector<LegendEntry>& entries) {
+/// The corner of the plot box (PL_POSITION_*) whose quarter-sized region holds the fewest data
+/// points, lines sampled along their segments, so that the legend hides as little as it can.
+PLINT emptiestCorner(const std::vector<const Series*>& series, const std::pair<double, double>& xr,
+                     const std::pair<double, double>& yr) {
+  const PLINT corners[4] = {PL_POSITION_TOP | PL_POSITION_RIGHT, PL_POSITION_TOP | PL_POSITION_LEFT,
+                            PL_POSITION_BOTTOM | PL_POSITION_RIGHT,
+                            PL_POSITION_BOTTOM | PL_POSITION_LEFT};
+  int count[4] = {0, 0, 0, 0};
+  auto tally = [&](double x, double y) {
+    const double u = (x - xr.first) / (xr.second - xr.first);
+    const double v = (y - yr.first) / (yr.second - yr.first);
+    if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1)) return;
+    const bool right = u > 0.55, left = u<0.45, top = v> 0.65, bottom = v < 0.35;
+    if (top && right) ++count[0];
+    if (top && left) ++count[1];
+    if (bottom && right) ++count[2];
+    if (bottom && left) ++count[3];
+  };
+  for (const Series* s : series)
+    for (std::size_t i = 0; i < s->x.size(); ++i) {
+      tally(s->x[i], s->y[i]);
+      if (s->lines && i + 1 < s->x.size())
+        for (int k = 1; k < 8; ++k)
+          tally(s->x[i] + (s->x[i + 1] - s->x[i]) * k / 8.0,
+                s->y[i] + (s->y[i + 1] - s->y[i]) * k / 8.0);
+    }
+  return corners[std::min_element(count, count + 4) - count];
+}
+
+void drawLegend(const std::vector<LegendEntry>& entries,
+                PLINT corner = PL_POSITION_TOP | PL_POSITION_RIGHT) {
   if (entries.empty()) return;
   const auto n = static_cast<PLINT>(entries.size());
   std::vector<PLINT> opts(n), colors(n), styles(n, 1), numbers(n, 1);
@@ -214,11 +245,11 @@ void drawLegend(const std::vector<LegendEntry>& entries) {
   std::vector<PLINT> textColors(n, kInk);
   PLFLT w = 0, h = 0;
   plschr(0.0, 0.9);
-  pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-           PL_POSITION_INSIDE | PL_POSITION_TOP | PL_POSITION_RIGHT, 0.02, 0.02, 0.08, kBackground,
-           kInk, 1, 0, 0, n, opts.data(), 1.0, 1.0, 2.0, 0.0, textColors.data(), texts.data(),
-           nullptr, nullptr, nullptr, nullptr, colors.data(), styles.data(), widths.data(),
-           colors.data(), scales.data(), numbers.data(), glyphs.data());
+  pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_INSIDE | corner, 0.02,
+           0.02, 0.08, kBackground, kInk, 1, 0, 0, n, opts.data(), 1.0, 1.0, 2.0, 0.0,
+           textColors.data(), texts.data(), nullptr, nullptr, nullptr, nullptr, colors.data(),
+           styles.data(), widths.data(), colors.data(), scales.data(), numbers.data(),
+           glyphs.data());
   plschr(0.0, 1.1);
 }
 
@@ -281,8 +312,10 @@ void drawHLine(const RefLine& line, const std::pair<double, double>& xr,
 
 }  // namespace
 
-void savePng(const Figure& fig, const fs::path& path) {
-  requireSize(fig.width, fig.height);
+namespace {
+
+/// The checked ranges of a figure (throws std::invalid_argument for bad input).
+std::pair<std::pair<double, double>, std::pair<double, double>> figureRanges(const Figure& fig) {
   requireSeries(fig.series, "series");
   Extent ex, ey;
   for (const Series& s : fig.series) ex.add(s.x), ey.add(s.y);
@@ -290,18 +323,47 @@ void savePng(const Figure& fig, const fs::path& path) {
   for (const RefLine& l : fig.hlines) ey.add(l.value);
   if ((ex.empty() && !fig.xrange) || (ey.empty() && !fig.yrange))
     throw std::invalid_argument("plot: figure '" + fig.title + "' has no finite data");
-  const auto xr = rangeOr(fig.xrange, ex, "x");
-  const auto yr = rangeOr(fig.yrange, ey, "y");
-  writePng(path, fig.width, fig.height, [&] {
-    plvsta();
-    drawFrame(xr, yr, "bcnstv");
-    plcol0(kInk);
-    pllab(fig.xlabel.c_str(), fig.ylabel.c_str(), fig.title.c_str());
-    for (const RefLine& l : fig.vlines) drawVLine(l, xr, yr);
-    for (const RefLine& l : fig.hlines) drawHLine(l, xr, yr);
-    int next = 0;
-    drawLegend(drawSeries(fig.series, next));
-  });
+  return {rangeOr(fig.xrange, ex, "x"), rangeOr(fig.yrange, ey, "y")};
+}
+
+/// Draws a figure in the current (sub)page.
+void drawFigure(const Figure& fig, const std::pair<double, double>& xr,
+                const std::pair<double, double>& yr) {
+  plvsta();
+  drawFrame(xr, yr, "bcnstv");
+  plcol0(kInk);
+  pllab(fig.xlabel.c_str(), fig.ylabel.c_str(), fig.title.c_str());
+  for (const RefLine& l : fig.vlines) drawVLine(l, xr, yr);
+  for (const RefLine& l : fig.hlines) drawHLine(l, xr, yr);
+  int next = 0;
+  const auto legend = drawSeries(fig.series, next);
+  std::vector<const Series*> all;
+  for (const Series& s : fig.series) all.push_back(&s);
+  drawLegend(legend, emptiestCorner(all, xr, yr));
+}
+
+}  // namespace
+
+void savePng(const Figure& fig, const fs::path& path) {
+  requireSize(fig.width, fig.height);
+  const auto [xr, yr] = figureRanges(fig);
+  writePng(path, fig.width, fig.height, [&] { drawFigure(fig, xr, yr); });
+}
+
+void savePng(const std::vector<Figure>& panels, const fs::path& path, int width, int height) {
+  requireSize(width, height);
+  if (panels.empty()) throw std::invalid_argument("plot: no panels");
+  std::vector<std::pair<std::pair<double, double>, std::pair<double, double>>> ranges;
+  for (const Figure& f : panels) ranges.push_back(figureRanges(f));
+  writePng(
+      path, width, height,
+      [&] {
+        for (std::size_t k = 0; k < panels.size(); ++k) {
+          pladv(static_cast<PLINT>(k + 1));
+          drawFigure(panels[k], ranges[k].first, ranges[k].second);
+        }
+      },
+      static_cast<int>(panels.size()));
 }
 
 void savePng(const BarChart& chart, const fs::path& path) {
@@ -428,7 +490,9 @@ void savePng(const ContourPlot& plot, const fs::path& path) {
                kBackground, kInk, 1, 0.0, 0.0, 0, 0.0, 1, labelOpts, labels, 1, axisOpts, ticks,
                subTicks, nValues, values);
     plschr(0.0, 1.1);
-    drawLegend(legend);
+    std::vector<const Series*> all;
+    for (const Series& s : plot.overlays) all.push_back(&s);
+    drawLegend(legend, emptiestCorner(all, xr, yr));
   });
 }
 
@@ -482,7 +546,11 @@ void savePng(const CategoryMap& map, const fs::path& path) {
       plschr(0.0, 1.1);
     }
     categories.insert(categories.end(), legend.begin(), legend.end());
-    drawLegend(categories);
+    Series points;
+    points.x = map.x, points.y = map.y, points.lines = false;
+    std::vector<const Series*> all{&points};
+    for (const Series& s : map.overlays) all.push_back(&s);
+    drawLegend(categories, emptiestCorner(all, xr, yr));
   });
 }
 

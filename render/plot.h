@@ -47,6 +47,12 @@ struct Figure {
 };
 void savePng(const Figure& fig, const std::filesystem::path& path);
 
+/// Figures stacked top to bottom in one image of width x height pixels, each with its own axes
+/// (e.g. time series of different quantities over one time axis). The figures' own width and
+/// height are not used.
+void savePng(const std::vector<Figure>& panels, const std::filesystem::path& path, int width = 1000,
+             int height = 1200);
+
 /// Horizontal bars (a Pareto chart), drawn top to bottom in the given order.
 struct BarChart {
   std::string title, xlabel;
