@@ -79,12 +79,24 @@ add_library(discsim_plot STATIC render/plot.cpp)
 target_include_directories(discsim_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(discsim_plot PRIVATE PkgConfig::PLPLOT)
 
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+add_library(discsim_render STATIC
+  render/gl_context.cpp
+  render/scene.cpp
+  render/camera.cpp
+  render/coloring.cpp
+  render/renderer.cpp
+  render/overlay.cpp)
+target_include_directories(discsim_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(discsim_render PUBLIC discsim_png Eigen3::Eigen PRIVATE PkgConfig::OSMESA PkgConfig::CAIRO)
+
 # app: case files, runs, outputs, the command line's pieces (everything in app/ but main.cpp).
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 list(REMOVE_ITEM APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
 add_library(discsim_app STATIC ${APP_SOURCES})
 target_include_directories(discsim_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
-target_link_libraries(discsim_app PUBLIC discsim_regimes discsim_physics CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(discsim_app PUBLIC discsim_regimes discsim_physics discsim_render discsim_plot CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(discsim_app PUBLIC tomlplusplus::tomlplusplus)
 
 add_executable(discsim app/main.cpp)
@@ -92,6 +104,9 @@ target_link_libraries(discsim PRIVATE discsim_app)
 
 add_executable(bench_disc bench/bench_disc.cpp)
 target_link_libraries(bench_disc PRIVATE discsim_app)
+
+add_executable(bench_render bench/bench_render.cpp)
+target_link_libraries(bench_render PRIVATE discsim_app)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -65,6 +65,12 @@ const std::vector<CaseKey>& caseKeys() {
        "interval of the VTU snapshots for ParaView (0 = none)"},
       {"output.checkpoint_interval_s", "s", 2.0, 0.0, 1.0e5, true, false,
        "interval of the checkpoints (simulated time)"},
+      {"output.images", "", true, 0, 0, false, false,
+       "write the front photo-view and speed images and the plots of the last state"},
+      {"output.image_size_px", "px", 1024L, 16.0, 8192.0, false, false,
+       "width and height of the images and frames"},
+      {"output.frame_interval_s", "s", 0.0, 0.0, 1.0e5, false, false,
+       "interval of the animation frames (front photo view, frames/; 0 = none)"},
   };
   return keys;
 }

@@ -17,6 +17,7 @@
 #include "contact_model/registry.h"
 #include "regimes/departure_angle.h"
 #include "regimes/velocity_profile.h"
+#include "render_outputs.h"
 #include "steady_state.h"
 #include "vtu_writer.h"
 
@@ -253,6 +254,8 @@ int runCase(const RunRequest& request, std::ostream& console) {
   const long seriesSteps = every("output.timeseries_interval_s");
   const long snapshotSteps = every("output.snapshot_interval_s");
   const long checkpointSteps = every("output.checkpoint_interval_s");
+  const long frameSteps = every("output.frame_interval_s");
+  const int imageSize = static_cast<int>(config.integer("output.image_size_px"));
   const long windowStartStep = totalSteps - std::lround(window / dt);
 
   auto world = makeDiscWorld(c);
@@ -304,6 +307,20 @@ int runCase(const RunRequest& request, std::ostream& console) {
 
   std::ofstream series(work / "timeseries.csv", std::ios::app);
   std::ofstream samples(work / "samples.bin", std::ios::app | std::ios::binary);
+  // Images are a by-product: when rendering fails the run goes on, with a warning in the log.
+  std::unique_ptr<render::Renderer> renderer;
+  bool renderFailed = false;
+  auto withRenderer = [&](const char* what, const auto& draw) {
+    if (renderFailed) return;
+    try {
+      if (!renderer) renderer = std::make_unique<render::Renderer>();
+      draw(*renderer);
+    } catch (const std::exception& e) {
+      renderFailed = true;
+      log(std::string("warning: ") + what + " not written, rendering failed: " + e.what());
+    }
+  };
+  if (frameSteps) fs::create_directories(work / "frames");
   const bool tty = isatty(2);
   double nextProgress = 1.0;  // the first line once the rate means something
   const long stepsAtStart = state.spinStep;
@@ -334,6 +351,13 @@ int runCase(const RunRequest& request, std::ostream& console) {
       writeVtu(work / name, *world);
       snapshots.emplace_back(world->time(), name);
     }
+    if (frameSteps && k % frameSteps == 0)
+      withRenderer("frames", [&](render::Renderer& r) {
+        render::RenderOptions o;
+        o.width = o.height = imageSize;
+        render::renderToPng(r, sceneOf(*world, config, spinStart), o,
+                            work / format("frames/front-photo_%05ld.png", k / frameSteps));
+      });
     if ((checkpointSteps && k % checkpointSteps == 0) || k == totalSteps) {
       series.flush();
       samples.flush();
@@ -438,6 +462,24 @@ int runCase(const RunRequest& request, std::ostream& console) {
   writeFileAtomically(work / "summary.json", [&](std::ostream& o) { o << j.dump(2) << "\n"; });
   writeFileAtomically(work / "velocity_profile.csv", [&](std::ostream& o) { prof.toCsv(o); });
   if (!snapshots.empty()) writePvd(work / "snapshots.pvd", snapshots);
+  std::vector<std::string> pictures;
+  if (config.flag("output.images")) {
+    const auto imagesStart = Clock::now();
+    withRenderer("images", [&](render::Renderer& r) {
+      for (const auto& name :
+           writeRunImages(r, sceneOf(*world, config, spinStart), work, imageSize))
+        pictures.push_back(name);
+    });
+    try {
+      for (const auto& name : writeRunPlots(work)) pictures.push_back(name);
+    } catch (const std::exception& e) {
+      log(std::string("warning: plots not written: ") + e.what());
+    }
+    std::string names;
+    for (const auto& name : pictures) names += (names.empty() ? "" : ", ") + name;
+    log(format("images and plots: %s (%.2f s)", names.empty() ? "none" : names.c_str(),
+               std::chrono::duration<double>(Clock::now() - imagesStart).count()));
+  }
   fs::remove(work / "samples.bin");
   fs::remove(checkpointFile);
 
@@ -466,7 +508,8 @@ int runCase(const RunRequest& request, std::ostream& console) {
   fs::rename(work, out);
   console << "results in " << out.string()
           << "/ (summary.json, timeseries.csv, velocity_profile.csv, "
-          << "vtu/, case.toml, log.txt)\n";
+          << "vtu/, case.toml, log.txt" << (pictures.empty() ? "" : ", images and plots")
+          << (frameSteps ? ", frames/" : "") << ")\n";
   return exitCode;
 }
 

@@ -12,6 +12,7 @@
 #include "disc_run.h"
 #include "liggghts_export.h"
 #include "physics/calibration.h"
+#include "render_outputs.h"
 
 namespace {
 
@@ -80,6 +81,14 @@ std::string timestamp() {
   return buf;
 }
 
+/// An output file must go into a directory that exists (checked before any work is done).
+void requireOutputDir(const std::string& file, const char* option) {
+  const std::filesystem::path parent = std::filesystem::path(file).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent))
+    throw InputError(std::string(option) + " " + file + ": directory " + parent.string() +
+                     " does not exist");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -97,6 +106,15 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "output directory (default runs/<timestamp>)");
   run->add_option("--resume", resume, "continue the unfinished run OUT from its checkpoint");
   run->add_flag("--no-progress", quiet, "no live progress line on stderr");
+  bool noImages = false;
+  std::optional<double> frames;
+  std::optional<long> imageSize;
+  run->add_flag("--no-images", noImages,
+                "no images and plots of the last state (output.images = false)");
+  run->add_option("--frames", frames,
+                  "also write a front photo-view frame every DT s of spinning into OUT/frames/ "
+                  "(output.frame_interval_s)");
+  run->add_option("--image-size", imageSize, "image and frame size, px (output.image_size_px)");
   run->footer(
       "\n" + discsim::caseKeyHelp() +
       "\nExamples:\n  discsim run\n  discsim run assets/cases/study-centre.toml --rs 30 --time 30 "
@@ -133,6 +151,63 @@ int main(int argc, char** argv) {
   lig->add_option("--out", exportOut, "directory to write in.discsim and pan.stl into")
       ->capture_default_str();
 
+  // render
+  std::string renderRun, renderOut, renderView = "front", renderColor = "photo";
+  std::optional<double> renderTime;
+  int renderSize = 1024;
+  double renderFov = 30.0, renderDistance = 0.0, renderSpeedMax = 0.0;
+  CLI::App* rnd = app.add_subcommand("render", "Render an image of a finished run's state");
+  rnd->add_option("run", renderRun, "run directory (OUT of discsim run)")->required();
+  rnd->add_option("-o,--output", renderOut, "PNG file to write")->required();
+  rnd->add_option("--time", renderTime,
+                  "time since spinning started, s: the nearest VTU snapshot (default: the last)");
+  rnd->add_option("--view", renderView,
+                  "front (the lab photo view along the pan axis), side (showing the tilt, near "
+                  "half cut away) or oblique")
+      ->check(CLI::IsMember({"front", "side", "oblique"}))
+      ->capture_default_str();
+  rnd->add_option("--color", renderColor,
+                  "photo (glass beads on steel), speed (|v| with a colour bar), layer "
+                  "(active/passive) or contacts (contacts per bead)")
+      ->check(CLI::IsMember({"photo", "speed", "layer", "contacts"}))
+      ->capture_default_str();
+  rnd->add_option("--size", renderSize, "image width and height, px (16..8192)")
+      ->capture_default_str();
+  rnd->add_option("--fov", renderFov, "vertical field of view, degrees (1..150)")
+      ->capture_default_str();
+  rnd->add_option("--distance", renderDistance,
+                  "camera distance to the pan, m (0 = the pan fills the frame)")
+      ->capture_default_str();
+  rnd->add_option("--speed-max", renderSpeedMax,
+                  "top of the speed colour scale, m/s (0 = automatic: the 99th percentile, "
+                  "rounded up)")
+      ->capture_default_str();
+  rnd->footer(
+      "\nThe PNG stores the case (discsim.case, FD, AI, RS) and the time (discsim.time_s) as "
+      "text chunks.\nExample:\n  discsim render runs/centre-30rpm --view oblique --color speed "
+      "-o oblique.png\n");
+
+  // plot
+  std::string plotRun;
+  CLI::App* plt = app.add_subcommand(
+      "plot", "Write a run's plots: velocity_profile.png and timeseries.png in the run directory");
+  plt->add_option("run", plotRun, "run directory (OUT of discsim run)")->required();
+
+  // sheet
+  std::vector<std::string> sheetRuns;
+  std::string sheetOut, sheetColor = "photo";
+  int sheetTile = 400;
+  CLI::App* sht = app.add_subcommand(
+      "sheet",
+      "A labelled grid of front views like the study's figures: a row per inclination, speeds "
+      "side by side, the departure angle (and regime, when known) under each");
+  sht->add_option("runs", sheetRuns, "run directories")->required();
+  sht->add_option("-o,--output", sheetOut, "PNG file to write")->required();
+  sht->add_option("--color", sheetColor, "photo, speed, layer or contacts")
+      ->check(CLI::IsMember({"photo", "speed", "layer", "contacts"}))
+      ->capture_default_str();
+  sht->add_option("--tile", sheetTile, "tile size, px (32..4096)")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -148,6 +223,9 @@ int main(int argc, char** argv) {
         request.out = resume;
       } else {
         request.config = runCase.resolve();
+        if (noImages) request.config.set("output.images", discsim::CaseValue(false));
+        if (frames) request.config.set("output.frame_interval_s", discsim::CaseValue(*frames));
+        if (imageSize) request.config.set("output.image_size_px", discsim::CaseValue(*imageSize));
         request.out =
             out.empty() ? std::filesystem::path("runs") / timestamp() : std::filesystem::path(out);
       }
@@ -191,6 +269,36 @@ int main(int argc, char** argv) {
             r.releaseHeight, target, r.distance, r.time, r.rollingFriction, pair.c_str(),
             in.rollingFriction, 100 * (r.rollingFriction / in.rollingFriction - 1));
       }
+      return 0;
+    }
+    if (*rnd) {
+      discsim::render::RenderOptions options;
+      options.camera.view = discsim::render::parseView(renderView);
+      options.camera.fovDeg = renderFov;
+      options.camera.distance = renderDistance;
+      options.coloring = discsim::render::parseColoring(renderColor);
+      options.width = options.height = renderSize;
+      options.speedMax = renderSpeedMax;
+      discsim::render::validate(options);
+      requireOutputDir(renderOut, "-o");
+      const discsim::render::Scene scene = discsim::sceneOfRun(renderRun, renderTime);
+      discsim::render::makeCamera(scene.pan, options.camera, options.width, options.height);
+      discsim::render::Renderer renderer;
+      discsim::render::renderToPng(renderer, scene, options, renderOut);
+      std::printf("wrote %s (%s view, %s, t = %.3f s, %zu beads)\n", renderOut.c_str(),
+                  renderView.c_str(), renderColor.c_str(), scene.time, scene.size());
+      return 0;
+    }
+    if (*plt) {
+      for (const auto& name : discsim::writeRunPlots(plotRun))
+        std::printf("wrote %s\n", (std::filesystem::path(plotRun) / name).c_str());
+      return 0;
+    }
+    if (*sht) {
+      requireOutputDir(sheetOut, "-o");
+      std::vector<std::filesystem::path> runs(sheetRuns.begin(), sheetRuns.end());
+      discsim::writeSheet(runs, sheetOut, discsim::render::parseColoring(sheetColor), sheetTile);
+      std::printf("wrote %s (%zu runs)\n", sheetOut.c_str(), runs.size());
       return 0;
     }
     if (*lig) {

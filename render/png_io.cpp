@@ -32,7 +32,7 @@ bool encodeRows(png_structp png, png_infop info, int width, int height, png_byte
   png_set_write_fn(png, out, appendBytes, flushNothing);
   png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_compression_level(png, 6);
+  png_set_compression_level(png, 3);  // 1024^2 px in ~0.1 s; level 6 takes 4x longer for 10 % less
   if (nChunks > 0) png_set_text(png, info, chunks, nChunks);
   png_set_rows(png, info, rows);
   png_write_png(png, info, PNG_TRANSFORM_IDENTITY, nullptr);

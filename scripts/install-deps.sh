@@ -14,6 +14,8 @@ packages=(
   clang-format       # the checked-in .clang-format, checked by scripts/check-format.sh
   libpng-dev         # render/: PNG files with text chunks
   libplplot-dev plplot-driver-cairo fonts-dejavu-core  # render/plot: PLplot's pngcairo device and its font
+  libosmesa6-dev     # render/: headless OpenGL 3.3 core (OSMesa on Mesa's llvmpipe), no display or GPU
+  libcairo2-dev      # render/overlay: colour bars, legends, captions and sheets of images
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -28,6 +28,6 @@ endforeach()
 # render: plots, PNG files and images (no display needed).
 file(GLOB RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*_test.cpp)
 add_executable(render_tests ${RENDER_TESTS})
-target_link_libraries(render_tests PRIVATE discsim_plot discsim_png GTest::gtest_main)
+target_link_libraries(render_tests PRIVATE discsim_render discsim_plot discsim_png GTest::gtest_main)
 target_compile_definitions(render_tests PRIVATE DISCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -64,7 +64,8 @@ TEST(DiscRun, ShortStudyCaseWritesEveryResponseWithPhysicalValues) {
   ASSERT_EQ(r.code, 0) << r.output;
   ASSERT_FALSE(fs::exists(out.string() + ".partial"));
   for (const char* f : {"summary.json", "timeseries.csv", "velocity_profile.csv", "case.toml",
-                        "log.txt", "snapshots.pvd", "vtu/snapshot_00000.vtu"})
+                        "log.txt", "snapshots.pvd", "vtu/snapshot_00000.vtu", "front-photo.png",
+                        "front-speed.png", "timeseries.png"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_FALSE(fs::exists(out / "checkpoint.bin"));
   EXPECT_FALSE(fs::exists(out / "samples.bin"));
