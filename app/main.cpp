@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
   std::string renderRun, renderOut, renderView = "front", renderColor = "photo";
   std::optional<double> renderTime;
   int renderSize = 1024;
-  double renderFov = 30.0, renderDistance = 0.0, renderSpeedMax = 0.0;
+  double renderFov = 20.0, renderDistance = 0.0, renderSpeedMax = 0.0;
   CLI::App* rnd = app.add_subcommand("render", "Render an image of a finished run's state");
   rnd->add_option("run", renderRun, "run directory (OUT of discsim run)")->required();
   rnd->add_option("-o,--output", renderOut, "PNG file to write")->required();

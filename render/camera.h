@@ -29,13 +29,13 @@ const char* viewName(View view);
 
 struct CameraOptions {
   View view = View::Front;
-  double fovDeg = 30.0;   ///< vertical field of view (unit: degrees), in (1, 150)
+  double fovDeg = 20.0;   ///< vertical field of view (unit: degrees), in (1, 150); a normal lens
   double distance = 0.0;  ///< eye to target (unit: m); 0 = automatic
 };
 
 struct Camera {
   Eigen::Vector3d eye, target, up;   ///< world frame (unit: m); up is unit and normal to the view
-  double fovY = 0.5235987755982988;  ///< vertical field of view (unit: rad)
+  double fovY = 0.3490658503988659;  ///< vertical field of view (unit: rad)
   int width = 1024, height = 1024;   ///< (unit: pixels)
   double nearPlane = 0.01, farPlane = 10.0;  ///< (unit: m)
 
