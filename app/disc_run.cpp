@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <ostream>
+#include <set>
 #include <sstream>
 
 #include "atomic_file.h"
@@ -309,16 +310,20 @@ int runCase(const RunRequest& request, std::ostream& console) {
   std::ofstream samples(work / "samples.bin", std::ios::app | std::ios::binary);
   // Images are a by-product: when rendering fails the run goes on, with a warning in the log.
   std::unique_ptr<render::Renderer> renderer;
-  bool renderFailed = false;
+  std::string renderError;           // the first failure; nothing is rendered after it
+  std::set<std::string> unrendered;  // what was skipped, each said once
   auto withRenderer = [&](const char* what, const auto& draw) {
-    if (renderFailed) return;
-    try {
-      if (!renderer) renderer = std::make_unique<render::Renderer>();
-      draw(*renderer);
-    } catch (const std::exception& e) {
-      renderFailed = true;
-      log(std::string("warning: ") + what + " not written, rendering failed: " + e.what());
+    if (renderError.empty()) {
+      try {
+        if (!renderer) renderer = std::make_unique<render::Renderer>();
+        draw(*renderer);
+        return;
+      } catch (const std::exception& e) {
+        renderError = e.what();
+      }
     }
+    if (unrendered.insert(what).second)
+      log(std::string("warning: ") + what + " not written, rendering failed: " + renderError);
   };
   if (frameSteps) fs::create_directories(work / "frames");
   const bool tty = isatty(2);

@@ -8,6 +8,7 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/osmesa.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
@@ -20,6 +21,15 @@ struct OffscreenContext::Impl {
 };
 
 OffscreenContext::OffscreenContext() : impl_(std::make_unique<Impl>()) {
+  // Mesa 22.3's OSMesa crashes (SIGSEGV in OSMesaCreateContextAttribs) when GALLIUM_DRIVER names
+  // a driver it does not have, instead of failing: refuse such a name here.
+  if (const char* driver = std::getenv("GALLIUM_DRIVER")) {
+    const std::string name = driver;
+    if (!name.empty() && name != "llvmpipe" && name != "softpipe")
+      throw ContextError("GALLIUM_DRIVER=" + name +
+                         " is not a software driver OSMesa has (llvmpipe or softpipe; unset = "
+                         "llvmpipe)");
+  }
   const int attribs[] = {OSMESA_FORMAT,
                          OSMESA_RGBA,
                          OSMESA_DEPTH_BITS,

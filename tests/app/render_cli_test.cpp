@@ -23,8 +23,9 @@ namespace {
 namespace fs = std::filesystem;
 using testutil::TempDir;
 
-int discsim(const std::string& args) {
-  const std::string cmd = std::string(DISCSIM_BINARY) + " " + args + " > /dev/null 2>&1";
+int discsim(const std::string& args, const std::string& environment = "") {
+  const std::string cmd =
+      environment + " " + std::string(DISCSIM_BINARY) + " " + args + " > /dev/null 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
@@ -133,6 +134,46 @@ TEST(RenderCli, SheetPutsSpeedsSideBySideInARowPerInclination) {
   EXPECT_LT(sheet.width, 2 * 128 + 60);
   EXPECT_GT(sheet.height, 128 + 30);
   EXPECT_LT(sheet.height, 2 * 128);
+}
+
+// A run of 20 ms (FD 0.59 %, no snapshots) with frames every 10 ms and 64 px images.
+const std::string kTinyRun =
+    "run --fd 0.59 --time 0.02 --window 0.01 --no-progress --set run.settle_max_s=0.02 "
+    "--set output.snapshot_interval_s=0 --image-size 64 ";
+
+TEST(RenderCli, RunWritesImagesPlotsAndFramesOrNoneWithNoImages) {
+  TempDir tmp("run-images");
+  const fs::path out = tmp.path() / "run";
+  ASSERT_EQ(discsim(kTinyRun + "--frames 0.01 --out " + out.string()), 0);
+  for (const char* f : {"front-photo.png", "front-speed.png", "timeseries.png",
+                        "frames/front-photo_00001.png", "frames/front-photo_00002.png"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_EQ(render::readPng(out / "front-photo.png").width, 64);
+  EXPECT_FALSE(fs::exists(out / "frames/front-photo_00003.png"));
+  const fs::path bare = tmp.path() / "bare";
+  ASSERT_EQ(discsim(kTinyRun + "--no-images --out " + bare.string()), 0);
+  EXPECT_FALSE(fs::exists(bare / "front-photo.png"));
+  EXPECT_FALSE(fs::exists(bare / "timeseries.png"));
+  EXPECT_FALSE(fs::exists(bare / "frames"));
+}
+
+TEST(RenderCli, RunCompletesWithAWarningWhenRenderingFails) {
+  TempDir tmp("run-no-gl");
+  const fs::path out = tmp.path() / "run";
+  // A Gallium driver that does not exist: no GL context can be made.
+  ASSERT_EQ(discsim(kTinyRun + "--frames 0.01 --out " + out.string(), "GALLIUM_DRIVER=nosuch"), 0);
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_FALSE(fs::exists(out / "front-photo.png"));
+  EXPECT_FALSE(fs::exists(out / "frames/front-photo_00001.png"));
+  EXPECT_TRUE(fs::exists(out / "timeseries.png"));  // plots need no GL
+  const std::string log = testutil::slurp(out / "log.txt");
+  EXPECT_NE(log.find("warning: images not written, rendering failed: GALLIUM_DRIVER=nosuch"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("warning: frames not written"), std::string::npos) << log;
+  EXPECT_EQ(discsim("render " + out.string() + " -o " + (tmp.path() / "x.png").string(),
+                    "GALLIUM_DRIVER=nosuch"),
+            2);  // no snapshots in this run: refused before any rendering
 }
 
 TEST(VtuReader, ReadsBackExactlyWhatWriteVtuWrote) {
