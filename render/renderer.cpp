@@ -222,7 +222,7 @@ void setMatrix(GLuint program, const char* name, const Eigen::Matrix4d& m) {
   glUniformMatrix4fv(glGetUniformLocation(program, name), 1, GL_FALSE, f.data());
 }
 
-/// The pan as triangles in the pan frame: position, normal, part (9 + 1 floats per vertex).
+/// The pan as triangles in the pan frame: position, normal, part (7 floats per vertex).
 struct PanMesh {
   std::vector<float> vertices;  ///< x y z nx ny nz part, 7 floats each
   void add(const Eigen::Vector3d& p, const Eigen::Vector3d& n, int part) {
