@@ -76,8 +76,14 @@ target_include_directories(discsim_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(discsim_app PUBLIC discsim_regimes discsim_physics CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(discsim_app PUBLIC tomlplusplus::tomlplusplus)
 
+# doe: designs of experiments, campaigns (local and Slurm), response-surface fits, reports.
+find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only): t and F distributions
+file(GLOB DOE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/doe/*.cpp)
+add_library(discsim_doe STATIC ${DOE_SOURCES})
+target_link_libraries(discsim_doe PUBLIC discsim_app Boost::headers)
+
 add_executable(discsim app/main.cpp)
-target_link_libraries(discsim PRIVATE discsim_app)
+target_link_libraries(discsim PRIVATE discsim_app discsim_doe)
 
 add_executable(bench_disc bench/bench_disc.cpp)
 target_link_libraries(bench_disc PRIVATE discsim_app)

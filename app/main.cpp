@@ -10,6 +10,7 @@
 #include "case_file.h"
 #include "contact_model/registry.h"
 #include "disc_run.h"
+#include "doe/doe_cli.h"
 #include "liggghts_export.h"
 #include "physics/calibration.h"
 
@@ -133,6 +134,9 @@ int main(int argc, char** argv) {
   lig->add_option("--out", exportOut, "directory to write in.discsim and pan.stl into")
       ->capture_default_str();
 
+  // doe: designs of experiments (doe/doe_cli.cpp)
+  discsim::doe::DoeCli doeCli(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -140,6 +144,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
+    if (doeCli.parsed()) return doeCli.run(std::cout);
     if (*run) {
       discsim::RunRequest request;
       request.progress = !quiet;

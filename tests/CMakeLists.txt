@@ -13,11 +13,11 @@ add_executable(physics_tests ${PHYSICS_TESTS})
 target_link_libraries(physics_tests PRIVATE discsim_physics GTest::gtest_main)
 gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
-foreach(suite regimes app)
+foreach(suite regimes app doe)
   file(GLOB SUITE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/*_test.cpp)
   if(SUITE_TESTS)
     add_executable(${suite}_tests ${SUITE_TESTS})
-    target_link_libraries(${suite}_tests PRIVATE discsim_app GTest::gtest_main)
+    target_link_libraries(${suite}_tests PRIVATE discsim_app discsim_doe GTest::gtest_main)
     target_compile_definitions(${suite}_tests PRIVATE DISCSIM_BINARY="$<TARGET_FILE:discsim>"
                                DISCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${suite}_tests discsim)
