@@ -406,6 +406,13 @@ int runLocal(const Campaign& c, const LocalRunOptions& options, std::ostream& ou
       ++elsewhere;
       return;
     }
+    // Another process (a second doe run, a Slurm task) may have finished it since we looked.
+    if (fs::exists(outDir / "summary.json") && !fs::exists(outDir.string() + ".partial")) {
+      ::close(fd);
+      ++done;
+      out << "[" << stamp() << "] " << r->name << " was finished by another process" << std::endl;
+      return;
+    }
     fs::remove(outDir.string() + ".failed");
     const fs::path partial = outDir.string() + ".partial";
     // A partial run with its case resumes (from its checkpoint, or from the start when it was

@@ -21,7 +21,8 @@ double Factor::coded(double naturalValue) const {
   for (const auto& [c, v] : levels)
     if (std::fabs(v - naturalValue) < 1e-9 * std::max(1.0, std::fabs(v))) return c;
   // Rounded to 1e-12: a level at the centre is coded 0, not 1e-16.
-  return std::round((naturalValue - centre) / step * 1e12) / 1e12;
+  const double x = std::round((naturalValue - centre) / step * 1e12) / 1e12;
+  return x == 0.0 ? 0.0 : x;  // never -0
 }
 
 std::vector<std::vector<double>> twoLevelFactorial(int k) {

@@ -51,8 +51,12 @@ std::pair<Factor, std::vector<double>> parseFactor(const std::string& spec) {
   const CaseKey* key = nullptr;
   for (const auto& k : caseKeys())
     if (f.key == k.name) key = &k;
-  if (!key)
-    throw InputError("--factor " + spec + ": unknown case key " + f.key + suggestKey(f.key));
+  if (!key) {
+    const std::string hint = suggestKey(f.key);
+    throw InputError("--factor " + spec + ": unknown case key '" + f.key + "'" +
+                     (hint.empty() ? "" : "; did you mean '" + hint + "'?") +
+                     " (discsim run --help lists every key)");
+  }
   if (!std::holds_alternative<double>(key->defaultValue))
     throw InputError("--factor " + spec + ": " + f.key + " is not a real-valued key");
   f.unit = key->unit;
