@@ -68,6 +68,11 @@ add_library(discsim_regimes STATIC ${REGIME_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(discsim_regimes PUBLIC discsim_physics)
 set_target_properties(discsim_regimes PROPERTIES LINKER_LANGUAGE CXX)
 
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+add_library(discsim_plot STATIC render/plot.cpp)
+target_include_directories(discsim_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(discsim_plot PRIVATE PkgConfig::PLPLOT)
+
 # app: case files, runs, outputs, the command line's pieces (everything in app/ but main.cpp).
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 list(REMOVE_ITEM APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
@@ -80,7 +85,7 @@ target_link_libraries(discsim_app PUBLIC tomlplusplus::tomlplusplus)
 find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only): t and F distributions
 file(GLOB DOE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/doe/*.cpp)
 add_library(discsim_doe STATIC ${DOE_SOURCES})
-target_link_libraries(discsim_doe PUBLIC discsim_app Boost::headers)
+target_link_libraries(discsim_doe PUBLIC discsim_app discsim_plot Boost::headers)
 
 add_executable(discsim app/main.cpp)
 target_link_libraries(discsim PRIVATE discsim_app discsim_doe)

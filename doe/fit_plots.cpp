@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "atomic_file.h"
+#include "render/plot.h"
 
 namespace discsim::doe {
 
@@ -73,13 +74,27 @@ ContourGrid contourGrid(const Campaign& c, const CampaignFit& f, int i, int j, i
 }
 
 std::vector<fs::path> writeFitPlots(const Campaign& c, const CampaignFit& f, bool png) {
-  (void)png;
   std::vector<fs::path> images;
+  const std::string title = f.response + (f.group.empty() ? "" : " (" + f.group + ")");
   const auto effects = paretoEffects(f);
   std::ostringstream p;
   p << "term,abs_t,t_critical\n";
   for (const auto& e : effects) p << e.name << "," << num(e.t) << "," << num(f.tCritical) << "\n";
   writeFileAtomically(f.dir / "pareto.csv", [&](std::ostream& o) { o << p.str(); });
+  if (png && !effects.empty()) {
+    plot::BarChart chart;
+    chart.title = "Pareto chart of standardised effects: " + title;
+    chart.xlabel = "standardised effect |t| (full second-order model)";
+    for (const auto& e : effects) {
+      chart.names.push_back(e.name);
+      chart.values.push_back(e.t);
+    }
+    char label[64];
+    std::snprintf(label, sizeof label, "t crit = %.3g (%g %%)", f.tCritical, 100 * f.alpha);
+    if (std::isfinite(f.tCritical)) chart.reference = plot::RefLine{f.tCritical, label};
+    plot::savePng(chart, f.dir / "pareto.png");
+    images.push_back(f.dir / "pareto.png");
+  }
 
   const auto& factors = c.design.factors;
   for (const auto& [i, j] : contourPairs(f)) {
@@ -94,7 +109,30 @@ std::vector<fs::path> writeFitPlots(const Campaign& c, const CampaignFit& f, boo
       for (std::size_t a = 0; a < n; ++a)
         o << num(g.x[a]) << "," << num(g.y[b]) << "," << num(g.z[b * n + a]) << "\n";
     writeFileAtomically(f.dir / (stem + ".csv"), [&](std::ostream& s) { s << o.str(); });
-    (void)axisLabel;
+    if (!png) continue;
+    plot::ContourPlot cp;
+    const Factor& fi = factors[static_cast<std::size_t>(i)];
+    const Factor& fj = factors[static_cast<std::size_t>(j)];
+    cp.title = "Response surface: " + title;
+    if (factors.size() > 2) cp.title += ", other factors at their centre";
+    cp.xlabel = axisLabel(fi);
+    cp.ylabel = axisLabel(fj);
+    cp.zlabel = f.response;
+    cp.x = g.x;
+    cp.y = g.y;
+    cp.z = g.z;
+    plot::Series points;
+    points.lines = false;
+    points.points = true;
+    points.label = "design points";
+    for (const auto& r : c.design.runs)
+      if (f.group.empty() || r.group == f.group) {
+        points.x.push_back(r.natural[static_cast<std::size_t>(i)]);
+        points.y.push_back(r.natural[static_cast<std::size_t>(j)]);
+      }
+    cp.overlays.push_back(points);
+    plot::savePng(cp, f.dir / (stem + ".png"));
+    images.push_back(f.dir / (stem + ".png"));
   }
   return images;
 }

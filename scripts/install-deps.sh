@@ -12,6 +12,7 @@ packages=(
   python3-vtk9       # tests only: read VTU snapshots back
   liggghts           # the peer code: runs the exported deck in a test and in benchmarks
   clang-format       # the checked-in .clang-format, checked by scripts/check-format.sh
+  libplplot-dev plplot-driver-cairo fonts-dejavu-core  # render/plot: PLplot's pngcairo device and its font
   libboost-math-dev  # doe: t and F distributions of the response-surface fits (Boost.Math)
 )
 missing=()

@@ -198,6 +198,11 @@ TEST(DoeCampaign, FitAndReportOfKnownResponses) {
   for (const char* f : {"coefficients.csv", "anova.csv", "equation.txt", "pareto.csv"})
     EXPECT_TRUE(fs::exists(c / "fit" / "contacts_per_bead" / f)) << f;
   EXPECT_TRUE(fs::exists(c / "fit" / "contacts_per_bead" / "contour-A-B.csv"));
+  // The plots: a Pareto chart and the A-B response surface, as PNG files.
+  ASSERT_EQ(j["images"], (nlohmann::json{"pareto.png", "contour-A-B.png"}));
+  for (const char* png : {"pareto.png", "contour-A-B.png"})
+    EXPECT_EQ(slurp(c / "fit" / "contacts_per_bead" / png).substr(0, 8), "\x89PNG\r\n\x1a\n")
+        << png;
 
   const Result report = discsim("doe report " + c.string(), tmp.path());
   ASSERT_EQ(report.code, 0) << report.output;
