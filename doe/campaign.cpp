@@ -376,6 +376,9 @@ int runLocal(const Campaign& c, const LocalRunOptions& options, std::ostream& ou
   };
   std::map<pid_t, Child> running;
   auto summaryLine = [&] {
+    // Counted on disk: other processes (a second doe run, Slurm tasks) may finish runs too.
+    done = 0;
+    for (const Run* r : selected) done += runStatus(c, *r) == RunStatus::Done ? 1 : 0;
     char buf[200];
     std::snprintf(
         buf, sizeof buf,

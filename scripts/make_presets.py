@@ -4,7 +4,10 @@
 Design B: central composite on FD, AI, RS (2^3 factorial + 6 axial + centre, alpha = 1.47).
 Design C: 3^3 full factorial, FD {2,5,8} %, AI {40,50,60} deg, RS {10,30,50} rpm.
 Velocity profiles: AI {50,60} deg x FD {2,5} % x RS {10,15,20} rpm.
-Every preset uses the measured DEM parameters (the defaults) and the study's 30 s / last 10 s."""
+Every preset uses the measured DEM parameters (the defaults) and the study's 30 s / last 10 s.
+
+The source of truth for the designs is the C++ planner (`discsim doe plan`, doe/design.cpp); these
+presets are examples, and tests/doe/design_test.cpp (PlannerAgreesWithThePresetFiles) keeps them equal."""
 import itertools, os
 
 root = os.path.join(os.path.dirname(__file__), "..", "assets", "cases")
