@@ -2,6 +2,7 @@
 #include "report.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -166,6 +167,8 @@ fs::path writeReport(const Campaign& c) {
                              "steady_state_time_s", "beads",    "wall_time_s"};
   int done = 0;
   double wall = 0.0;
+  fs::file_time_type first{}, last{};
+  int timed = 0;
   std::ostringstream rows;
   for (const auto& r : d.runs) {
     const RunStatus s = runStatus(c, r);
@@ -174,6 +177,14 @@ fs::path writeReport(const Campaign& c) {
       j = c.summary(r);
       ++done;
       wall += j.value("wall_time_s", 0.0);
+      // A run's case.toml is written when it starts, its summary.json when it ends.
+      std::error_code e1, e2;
+      const auto started = fs::last_write_time(c.runDir(r) / "case.toml", e1);
+      const auto ended = fs::last_write_time(c.runDir(r) / "summary.json", e2);
+      if (!e1 && !e2) {
+        if (++timed == 1 || started < first) first = started;
+        if (timed == 1 || ended > last) last = ended;
+      }
     }
     rows << "<tr><td>" << htmlEscape(r.name) << "</td>";
     if (!d.runs.front().group.empty()) rows << "<td>" << htmlEscape(r.group) << "</td>";
@@ -185,9 +196,12 @@ fs::path writeReport(const Campaign& c) {
       rows << "<td>" << (j.is_object() && j.contains(f) ? num(j[f]) : "&ndash;") << "</td>";
     rows << "</tr>\n";
   }
-  h << "<p>" << done << " of " << d.runs.size() << " runs done; simulation wall time of the "
-    << "finished runs " << duration(wall) << " (sum over runs). Report written " << date
-    << ".</p>\n";
+  h << "<p>" << done << " of " << d.runs.size() << " runs done; wall time of the finished runs "
+    << duration(wall) << " (sum over runs)";
+  if (timed > 0)
+    h << ", campaign wall time " << duration(std::chrono::duration<double>(last - first).count())
+      << " (first run's start to last run's end)";
+  h << ". Report written " << date << ".</p>\n";
   h << "<h2>Design and responses</h2>\n<table><tr><th>run</th>";
   if (!d.runs.front().group.empty()) h << "<th>group</th>";
   h << "<th>kind</th>";
