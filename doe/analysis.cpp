@@ -79,6 +79,7 @@ void writeOutputs(const Campaign& c, CampaignFit& f, const FitRequest& request) 
   j["alpha"] = f.alpha;
   j["t_critical"] = finiteOrNull(f.tCritical);
   j["cubic"] = request.cubic;
+  j["model_terms"] = request.model;
   j["equation"] = f.reduced.equation(f.response);
   j["full_equation"] = f.full.equation(f.response);
   j["model"] = fitJson(f.reduced);
@@ -205,7 +206,15 @@ std::vector<CampaignFit> fitCampaign(const Campaign& c, const FitRequest& reques
   for (const auto& r : runs)
     if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
 
-  std::vector<Term> terms = secondOrderTerms(static_cast<int>(k));
+  if (request.model != "quadratic" && request.model != "interaction" && request.model != "linear")
+    throw InputError("--model " + request.model + ": valid quadratic, interaction, linear");
+  std::vector<Term> terms;
+  for (const auto& t : secondOrderTerms(static_cast<int>(k))) {
+    const bool square = std::find(t.powers.begin(), t.powers.end(), 2) != t.powers.end();
+    if (request.model == "linear" && t.degree() > 1) continue;
+    if (request.model == "interaction" && square) continue;
+    terms.push_back(t);
+  }
   if (request.cubic) {
     const auto cubic = cubicTerms(static_cast<int>(k));
     terms.insert(terms.end(), cubic.begin(), cubic.end());
@@ -217,6 +226,8 @@ std::vector<CampaignFit> fitCampaign(const Campaign& c, const FitRequest& reques
     f.response = request.response;
     f.group = g;
     f.alpha = request.alpha;
+    f.model = request.model;
+    f.cubic = request.cubic;
     std::vector<std::size_t> rows;
     for (std::size_t i = 0; i < runs.size(); ++i)
       if (runs[i].group == g && std::isfinite(values[i])) rows.push_back(i);
@@ -250,7 +261,11 @@ void printFit(const CampaignFit& f, std::ostream& out) {
   const auto& m = f.reduced;
   char buf[256];
   out << "fit of " << f.response << (f.group.empty() ? "" : " (group " + f.group + ")") << ", "
-      << m.n << " runs, second-order model in coded variables, backward elimination at "
+      << m.n << " runs, "
+      << (f.model == "quadratic"     ? "second-order"
+          : f.model == "interaction" ? "linear + two-factor interaction"
+                                     : "linear")
+      << (f.cubic ? " + cubic" : "") << " model in coded variables, backward elimination at "
       << num(100 * f.alpha, 3) << " %:\n  " << m.equation(f.response) << "\n";
   std::snprintf(buf, sizeof buf, "  R^2 = %.4f, adjusted R^2 = %.4f, F = %.4g (p = %.3g)\n", m.r2,
                 m.adjR2, m.f, m.pF);

@@ -23,14 +23,18 @@ namespace discsim::doe {
 struct FitRequest {
   std::string response = "contacts_per_bead";  ///< a numeric field of summary.json
   bool cubic = false;                          ///< add the cubic terms (3-level designs)
-  double alpha = 0.05;                         ///< significance level of the elimination
-  bool eliminate = true;                       ///< false: keep every term
+  /// "quadratic" (second order), "interaction" (linear + two-factor interactions) or "linear".
+  std::string model = "quadratic";
+  double alpha = 0.05;        ///< significance level of the elimination
+  bool eliminate = true;      ///< false: keep every term
   bool allowMissing = false;  ///< fit the finished runs only (else every run must be done)
   bool plots = true;          ///< write the PNG plots (the CSV data are always written)
 };
 
 struct CampaignFit {
   std::string response, group;
+  std::string model = "quadratic";  ///< the terms before elimination (FitRequest::model)
+  bool cubic = false;
   std::vector<std::string> runs;  ///< names of the runs fitted
   std::vector<double> y;          ///< their responses
   Eigen::MatrixXd x;              ///< their coded values

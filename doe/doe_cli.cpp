@@ -190,6 +190,11 @@ DoeCli::DoeCli(CLI::App& app) {
   fit_->add_option("campaign", campaign_, "campaign directory")->required();
   fit_->add_option("--response", response_, "a numeric field of the runs' summary.json")
       ->capture_default_str();
+  fit_->add_option("--model", model_,
+                   "terms before elimination: quadratic (second order), interaction (linear + "
+                   "two-factor interactions) or linear")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"quadratic", "interaction", "linear"}));
   fit_->add_flag("--cubic", cubic_, "add cubic terms x_i^2 x_j and x_i x_j x_l (3-level designs)");
   fit_->add_option("--alpha", level_, "significance level of the backward elimination")
       ->capture_default_str();
@@ -320,6 +325,7 @@ int DoeCli::run(std::ostream& out) const {
     FitRequest r;
     r.response = response_;
     r.cubic = cubic_;
+    r.model = model_;
     r.alpha = level_;
     r.eliminate = !noElimination_;
     r.allowMissing = allowMissing_;

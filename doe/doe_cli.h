@@ -42,7 +42,7 @@ class DoeCli {
   int cpus_ = 1, maxParallel_ = 0;
   bool submit_ = false;
   // fit
-  std::string response_ = "contacts_per_bead";
+  std::string response_ = "contacts_per_bead", model_ = "quadratic";
   bool cubic_ = false, noElimination_ = false, allowMissing_ = false, noPlots_ = false;
   double level_ = 0.05;
   std::vector<std::string> reportFits_;

@@ -100,9 +100,9 @@ void fitSection(std::ostream& h, const fs::path& dir, const nlohmann::json& j) {
   h << "<p class=\"eq\">" << htmlEscape(j.value("equation", "")) << "</p>\n";
   h << "<p>R&sup2; = " << num(m["r2"], 4) << ", adjusted R&sup2; = " << num(m["adj_r2"], 4)
     << ", n = " << m.value("n", 0) << ", F = " << num(m["f"], 4) << " (p = " << num(m["p_f"], 3)
-    << "). Second-order model in the coded variables"
-    << (j.value("cubic", false) ? " with cubic terms" : "") << ", backward elimination at the "
-    << num(100 * j.value("alpha", 0.05), 3)
+    << "). Model before elimination: " << htmlEscape(j.value("model_terms", "quadratic"))
+    << " terms in the coded variables" << (j.value("cubic", false) ? " with cubic terms" : "")
+    << ", backward elimination at the " << num(100 * j.value("alpha", 0.05), 3)
     << " % level (t-tests); full model: R&sup2; = " << num(j["full_model"]["r2"], 4) << ".</p>\n";
   h << "<table><tr><th>term</th><th>estimate</th><th>std. error</th><th>t</th><th>p</th></tr>\n";
   for (const auto& c : m["coefficients"])
