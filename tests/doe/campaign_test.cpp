@@ -183,6 +183,12 @@ TEST(DoeCampaign, FitAndReportOfKnownResponses) {
   EXPECT_NE(bad.output.find("valid: centrifuging, contacts_per_bead, wall_time_s"),
             std::string::npos)
       << bad.output;
+  // A first-order model: the B^2 curvature is not in it and B's linear effect is zero.
+  ASSERT_EQ(discsim("doe fit " + c.string() + " --model linear", tmp.path()).code, 0);
+  const nlohmann::json linear = readJson(c / "fit" / "contacts_per_bead" / "fit.json");
+  ASSERT_EQ(linear["model"]["coefficients"].size(), 2u) << linear["equation"];
+  EXPECT_EQ(linear["model"]["coefficients"][1]["term"], "A");
+  EXPECT_EQ(linear["model"]["eliminated"][0]["term"], "B");
   const Result fit = discsim("doe fit " + c.string() + " --response contacts_per_bead", tmp.path());
   ASSERT_EQ(fit.code, 0) << fit.output;
   const nlohmann::json j = readJson(c / "fit" / "contacts_per_bead" / "fit.json");
