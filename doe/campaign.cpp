@@ -87,8 +87,8 @@ Design designFromJson(const nlohmann::json& j) {
     run.kind = r.value("kind", "");
     run.coded = r.at("coded").get<std::vector<double>>();
     run.natural = r.at("natural").get<std::vector<double>>();
-    for (const auto& [k, v] : r.value("fixed", nlohmann::json::object()).items())
-      run.fixed.emplace_back(k, v.get<double>());
+    const nlohmann::json fixed = r.value("fixed", nlohmann::json::object());
+    for (const auto& [k, v] : fixed.items()) run.fixed.emplace_back(k, v.get<double>());
     if (run.coded.size() != d.factors.size() || run.natural.size() != d.factors.size())
       throw std::runtime_error("run " + run.name + " has the wrong number of factor values");
     d.runs.push_back(run);

@@ -236,6 +236,23 @@ TEST(Campaign, PlannedCaseFilesHoldTheDesignValuesAndBaseSettings) {
     EXPECT_NE(std::string(e.what()).find("run-"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(tmp.path() / "bad"));
+  // Design A's runs carry their group's fixed keys through campaign.json and into the cases.
+  const Campaign a = planCampaign(tmp.path() / "a", studyDesign("dem-ccd", {60.0}), base);
+  const Campaign aLoaded = loadCampaign(tmp.path() / "a");
+  ASSERT_EQ(aLoaded.design.runs.size(), 45u);
+  for (std::size_t i = 0; i < 45; ++i) {
+    using Fixed = std::map<std::string, double>;  // campaign.json keeps keys sorted
+    EXPECT_EQ(Fixed(aLoaded.design.runs[i].fixed.begin(), aLoaded.design.runs[i].fixed.end()),
+              Fixed(a.design.runs[i].fixed.begin(), a.design.runs[i].fixed.end()));
+    EXPECT_EQ(aLoaded.design.runs[i].group, "AI60");
+  }
+  discsim::CaseConfig axial;
+  axial.loadFile(aLoaded.caseFile(aLoaded.design.runs[32]));  // e_pp at -1.78
+  EXPECT_EQ(axial.number("pp.restitution"), 0.054);
+  EXPECT_EQ(axial.number("pw.rolling_friction"), 0.05);
+  EXPECT_EQ(axial.number("run.inclination_deg"), 60.0);
+  EXPECT_EQ(axial.number("run.fill_degree_percent"), 2.0);
+  EXPECT_EQ(axial.number("run.speed_rpm"), 10.0);
 }
 
 }  // namespace
