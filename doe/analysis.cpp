@@ -80,6 +80,9 @@ void writeOutputs(const Campaign& c, CampaignFit& f, const FitRequest& request) 
   j["t_critical"] = finiteOrNull(f.tCritical);
   j["cubic"] = request.cubic;
   j["model_terms"] = request.model;
+  nlohmann::json left = nlohmann::json::array();
+  for (const auto& t : f.notEstimable) left.push_back(t.name(names));
+  j["not_estimable"] = left;
   j["equation"] = f.reduced.equation(f.response);
   j["full_equation"] = f.full.equation(f.response);
   j["model"] = fitJson(f.reduced);
@@ -240,10 +243,18 @@ std::vector<CampaignFit> fitCampaign(const Campaign& c, const FitRequest& reques
       f.runs.push_back(runs[rows[r]].name);
       f.y.push_back(values[rows[r]]);
     }
+    std::vector<Term> use = terms;
+    if (request.allowMissing) {
+      // The finished runs may not support every term (a missing axial point aliases its square
+      // with the intercept): fit the estimable ones and say which were left out.
+      use = estimableTerms(f.x, terms);
+      for (const auto& t : terms)
+        if (std::find(use.begin(), use.end(), t) == use.end()) f.notEstimable.push_back(t);
+    }
     try {
-      f.full = fitLeastSquares(f.x, y, terms, names);
+      f.full = fitLeastSquares(f.x, y, use, names);
       f.reduced =
-          request.eliminate ? backwardElimination(f.x, y, terms, names, request.alpha) : f.full;
+          request.eliminate ? backwardElimination(f.x, y, use, names, request.alpha) : f.full;
     } catch (const std::invalid_argument& e) {
       throw InputError(std::string("fit of ") + request.response +
                        (g.empty() ? "" : " (group " + g + ")") + ": " + e.what());
@@ -277,6 +288,11 @@ void printFit(const CampaignFit& f, std::ostream& out) {
     std::snprintf(buf, sizeof buf, "  %-14s %12.5g %12.5g %9.3f %10.4g\n",
                   c.term.name(m.factors).c_str(), c.estimate, c.stdError, c.t, c.p);
     out << buf;
+  }
+  if (!f.notEstimable.empty()) {
+    out << "  not estimable from the finished runs (left out):";
+    for (const auto& t : f.notEstimable) out << " " << t.name(m.factors);
+    out << "\n";
   }
   if (!m.eliminated.empty()) {
     out << "  eliminated (p when removed):";

@@ -39,6 +39,8 @@ struct CampaignFit {
   std::vector<double> y;          ///< their responses
   Eigen::MatrixXd x;              ///< their coded values
   Fit full, reduced;
+  /// Terms of the model the fitted runs cannot estimate (only with allowMissing).
+  std::vector<Term> notEstimable;
   double alpha = 0.05, tCritical = 0.0;       ///< of the full model's residual degrees of freedom
   std::filesystem::path dir;                  ///< where the outputs were written
   std::vector<std::filesystem::path> images;  ///< PNGs written

@@ -223,6 +223,29 @@ Fit fitLeastSquares(const Eigen::MatrixXd& x, const Eigen::VectorXd& y,
   return fit;
 }
 
+std::vector<Term> estimableTerms(const Eigen::MatrixXd& x, const std::vector<Term>& terms) {
+  std::vector<Term> kept;
+  Eigen::MatrixXd m(x.rows(), 0);
+  for (const auto& t : terms) {
+    Eigen::VectorXd column(x.rows());
+    for (Eigen::Index i = 0; i < x.rows(); ++i) {
+      const Eigen::VectorXd row = x.row(i).transpose();
+      column(i) = t.eval(row.data());
+    }
+    const double norm = column.norm();
+    if (norm == 0.0) continue;
+    Eigen::MatrixXd trial(x.rows(), m.cols() + 1);
+    trial << m, column / norm;
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(trial);
+    qr.setThreshold(1e-11);
+    if (qr.rank() == trial.cols()) {
+      m = trial;
+      kept.push_back(t);
+    }
+  }
+  return kept;
+}
+
 Fit backwardElimination(const Eigen::MatrixXd& x, const Eigen::VectorXd& y,
                         const std::vector<Term>& terms, const std::vector<std::string>& factors,
                         double alpha) {

@@ -69,6 +69,10 @@ struct Fit {
 Fit fitLeastSquares(const Eigen::MatrixXd& x, const Eigen::VectorXd& y,
                     const std::vector<Term>& terms, const std::vector<std::string>& factors);
 
+/// The terms, in order, that add to the rank of the model matrix at the rows of `x` (the others
+/// are aliased with earlier ones: not estimable from these runs).
+std::vector<Term> estimableTerms(const Eigen::MatrixXd& x, const std::vector<Term>& terms);
+
 /// Fits `terms`, then repeatedly removes the non-intercept term with the largest p-value while it
 /// exceeds `alpha`, refitting each time (the intercept always stays).
 Fit backwardElimination(const Eigen::MatrixXd& x, const Eigen::VectorXd& y,

@@ -110,6 +110,11 @@ void fitSection(std::ostream& h, const fs::path& dir, const nlohmann::json& j) {
       << num(c["std_error"]) << "</td><td>" << num(c["t"], 4) << "</td><td>" << num(c["p"], 3)
       << "</td></tr>\n";
   h << "</table>\n";
+  if (!j.value("not_estimable", nlohmann::json::array()).empty()) {
+    h << "<p>Not estimable from the finished runs (left out of the model):";
+    for (const auto& t : j["not_estimable"]) h << " " << htmlEscape(t.get<std::string>());
+    h << "</p>\n";
+  }
   if (!m["eliminated"].empty()) {
     h << "<p>Eliminated, in order (p when removed):";
     for (const auto& c : m["eliminated"])

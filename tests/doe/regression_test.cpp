@@ -265,6 +265,11 @@ TEST(Regression, AliasedTermsAndTooFewRunsAreRefused) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("aliased"), std::string::npos) << e.what();
   }
+  // The estimable subset of the full second-order model on the cube: all but the squares.
+  std::vector<std::string> estimable;
+  for (const auto& t : estimableTerms(x, secondOrderTerms(3)))
+    estimable.push_back(t.name({"A", "B", "C"}));
+  EXPECT_EQ(estimable, (std::vector<std::string>{"1", "A", "B", "C", "A*B", "A*C", "B*C"}));
   EXPECT_THROW(fitLeastSquares(x.topRows(5), y.head(5), secondOrderTerms(3), {"A", "B", "C"}),
                std::invalid_argument);
   // Cubic terms on a 3^3 factorial are estimable (27 runs, 17 terms).
