@@ -10,6 +10,7 @@
 #include "case_file.h"
 #include "contact_model/registry.h"
 #include "disc_run.h"
+#include "doe/doe_cli.h"
 #include "liggghts_export.h"
 #include "physics/calibration.h"
 #include "render_outputs.h"
@@ -220,6 +221,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   sht->add_option("--tile", sheetTile, "tile size, px (32..4096)")->capture_default_str();
 
+  // doe: designs of experiments (doe/doe_cli.cpp)
+  discsim::doe::DoeCli doeCli(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -227,6 +231,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
+    if (doeCli.parsed()) return doeCli.run(std::cout);
     if (*run) {
       discsim::RunRequest request;
       request.progress = !quiet;

@@ -16,6 +16,7 @@ packages=(
   libplplot-dev plplot-driver-cairo fonts-dejavu-core  # render/plot: PLplot's pngcairo device and its font
   libosmesa6-dev     # render/: headless OpenGL 3.3 core (OSMesa on Mesa's llvmpipe), no display or GPU
   libcairo2-dev      # render/overlay: colour bars, legends, captions and sheets of images
+  libboost-math-dev  # doe: t and F distributions of the response-surface fits (Boost.Math)
 )
 missing=()
 for p in "${packages[@]}"; do
