@@ -424,13 +424,28 @@ void World::computeForces() {
   const double dt = settings_.timeStep;
   const Eigen::Vector3d g = settings_.gravity;
   const std::size_t slots = wallSlots();
-  pairForce_.resize(neighbors_.pairCount());
+  if (pool_->size() > 1) pairForce_.resize(neighbors_.pairCount());
   tallies_.assign(static_cast<std::size_t>(pool_->size()), ForceTally{});
   const Eigen::Vector3d omega = disc_ ? disc_->angularVelocity() : Eigen::Vector3d::Zero();
   discBead_.assign(n, 0);
   for (const int b : discBeads_) discBead_[static_cast<std::size_t>(b)] = 1;
 
-  // 1. Particle-particle contacts over the Verlet list: each pair once, into pairForce_.
+  // Each bead's force and torque are summed in one fixed order: gravity, the pairs in which it is
+  // the partner j (by increasing i), the pairs of its own row (by increasing j), the pan's
+  // features, the plane walls. One thread gets that order by adding each pair's contribution to
+  // both beads as it goes ("direct"); a team keeps each pair's contribution (pairForce_) and each
+  // bead then gathers its column and its row. The same additions in the same order: the same
+  // bits, and the single-thread run is spared the per-pair buffer's memory traffic.
+  const bool direct = pool_->size() == 1;
+  if (direct) {
+    for (std::size_t i = 0; i < n; ++i) {
+      p.force[i] = p.mass[i] * g;
+      p.torque[i].setZero();
+      p.rollingBudget[i] = 0.0;
+    }
+  }
+
+  // 1. Particle-particle contacts over the Verlet list, each pair once.
   pool_->parallelFor(n, kRowGrain, [&](std::size_t rowBegin, std::size_t rowEnd, int thread) {
     ForceTally& tally = tallies_[static_cast<std::size_t>(thread)];
     for (std::size_t i = rowBegin; i < rowEnd; ++i) {
@@ -463,12 +478,21 @@ void World::computeForces() {
         ContactHistory& h = neighbors_.history[k];
         const ContactOutput out = evaluateContact<kRolling>(pp_, geom, kin, dt, h);
         neighbors_.touching[k] = 1;
-        PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
-        pf.force = out.force;
-        pf.torqueI = out.torqueI;
-        pf.torqueJ = out.torqueJ;
-        pf.budgetI = out.edemBudgetI;
-        pf.budgetJ = out.edemBudgetJ;
+        if (direct) {
+          p.force[i] += out.force;
+          p.force[j] -= out.force;
+          p.torque[i] += out.torqueI;
+          p.torque[j] += out.torqueJ;
+          p.rollingBudget[i] += out.edemBudgetI;
+          p.rollingBudget[j] += out.edemBudgetJ;
+        } else {
+          PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
+          pf.force = out.force;
+          pf.torqueI = out.torqueI;
+          pf.torqueJ = out.torqueJ;
+          pf.budgetI = out.edemBudgetI;
+          pf.budgetJ = out.edemBudgetJ;
+        }
         ++tally.contactsPP;
         const double fmag2 = out.force.squaredNorm();
         if (fmag2 > tally.maxForcePP2 || (fmag2 == tally.maxForcePP2 && k < tally.maxForcePPPair)) {
@@ -488,31 +512,32 @@ void World::computeForces() {
     }
   });
 
-  // 2. Each bead's forces, summed in a fixed order: gravity, the pairs of its row (as i), those
-  //    of its column (as j), the pan's features, the plane walls.
+  // 2. Each bead: its pair forces gathered (team) and its wall contacts.
   pool_->parallelFor(n, kBeadGrain, [&](std::size_t beadBegin, std::size_t beadEnd, int thread) {
     ForceTally& tally = tallies_[static_cast<std::size_t>(thread)];
     for (std::size_t i = beadBegin; i < beadEnd; ++i) {
-      Eigen::Vector3d f = p.mass[i] * g, t = Eigen::Vector3d::Zero();
-      double budget = 0.0;
-      for (int k = neighbors_.rowStart[i]; k < neighbors_.rowStart[i + 1]; ++k) {
-        if (!neighbors_.touching[k]) continue;
-        const PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
-        f += pf.force;
-        t += pf.torqueI;
-        budget += pf.budgetI;
+      if (!direct) {
+        Eigen::Vector3d f = p.mass[i] * g, t = Eigen::Vector3d::Zero();
+        double budget = 0.0;
+        for (int c = neighbors_.columnStart[i]; c < neighbors_.columnStart[i + 1]; ++c) {
+          const int k = neighbors_.pairIndex[static_cast<std::size_t>(c)];
+          if (!neighbors_.touching[k]) continue;
+          const PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
+          f -= pf.force;
+          t += pf.torqueJ;
+          budget += pf.budgetJ;
+        }
+        for (int k = neighbors_.rowStart[i]; k < neighbors_.rowStart[i + 1]; ++k) {
+          if (!neighbors_.touching[k]) continue;
+          const PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
+          f += pf.force;
+          t += pf.torqueI;
+          budget += pf.budgetI;
+        }
+        p.force[i] = f;
+        p.torque[i] = t;
+        p.rollingBudget[i] = budget;
       }
-      for (int c = neighbors_.columnStart[i]; c < neighbors_.columnStart[i + 1]; ++c) {
-        const int k = neighbors_.pairIndex[static_cast<std::size_t>(c)];
-        if (!neighbors_.touching[k]) continue;
-        const PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
-        f -= pf.force;
-        t += pf.torqueJ;
-        budget += pf.budgetJ;
-      }
-      p.force[i] = f;
-      p.torque[i] = t;
-      p.rollingBudget[i] = budget;
 
       // The pan, for the beads Bullet pairs with the pan body.
       if (discBead_[i] && !p.lost[i]) {

@@ -99,8 +99,9 @@ class World {
  private:
   template <rolling::Model kRolling>
   void computeForces();
-  /// One pair's contribution, kept per pair so that each bead sums its forces in a fixed order
-  /// whatever the number of threads (bit-identical results with 1 or N threads).
+  /// One pair's contribution, kept per pair when a team of threads computes the forces, so that
+  /// each bead sums its forces in the same fixed order as one thread does (bit-identical results
+  /// with 1 or N threads; see computeForces).
   struct PairForce {
     Eigen::Vector3d force;    ///< on i; j gets -force (unit: N)
     Eigen::Vector3d torqueI;  ///< (unit: N m)
