@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "atomic_file.h"
+#include "physics/thread_pool.h"
 
 namespace discsim::doe {
 
@@ -428,6 +429,9 @@ int runLocal(const Campaign& c, const LocalRunOptions& options, std::ostream& ou
     else
       args.insert(args.end(), {c.caseFile(*r).string(), "--out", outDir.string()});
     args.push_back("--no-progress");
+    // The runs share the cores: each gets its share of the threads (results do not depend on it).
+    args.push_back("--threads");
+    args.push_back(std::to_string(std::max(1, defaultThreadCount() / std::max(1, options.jobs))));
     const std::string log = c.logFile(*r).string();
     const pid_t parent = ::getpid();
     const pid_t pid = ::fork();

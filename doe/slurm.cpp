@@ -107,6 +107,8 @@ fs::path writeSlurm(const Campaign& c, const SlurmOptions& o) {
   a << "set -euo pipefail\n"
     << "DISCSIM=" << quote(o.binary.string()) << "\n"
     << "CAMPAIGN=" << quote(dir.string()) << "\n"
+    << "# the run's threads: the CPUs Slurm gave the task\n"
+    << "export DISCSIM_THREADS=\"${SLURM_CPUS_PER_TASK:-1}\"\n"
     << "echo \"task ${SLURM_ARRAY_TASK_ID} of job ${SLURM_ARRAY_JOB_ID} on $(hostname) at "
        "$(date -u +%FT%TZ)\"\n"
     << "exec \"$DISCSIM\" doe run \"$CAMPAIGN\" --only \"$SLURM_ARRAY_TASK_ID\" -j 1 "
