@@ -63,6 +63,11 @@ int World::addPlane(const PlaneWall& plane) {
 
 void World::invalidateNeighbors() { neighborsStale_ = true; }
 
+void World::markDiscBeads() {
+  discBead_.assign(particles_.size(), 0);
+  for (const int b : discBeads_) discBead_[static_cast<std::size_t>(b)] = 1;
+}
+
 std::vector<int> World::contactCounts() const {
   const std::size_t n = particles_.size();
   std::vector<int> count(n, 0);
@@ -177,6 +182,9 @@ void World::loadState(std::istream& in) {
       throw std::runtime_error("state file corrupt (neighbour list)");
   if (!emptyList) neighbors_.buildColumns(static_cast<std::size_t>(n));
   readVector(in, discBeads_);
+  for (const int b : discBeads_)
+    if (b < 0 || static_cast<std::uint64_t>(b) >= n)
+      throw std::runtime_error("state file corrupt (pan contacts)");
   readVector(in, positionAtBuild_);
   readVector(in, wallHistory_);
   readVector(in, wallTouching_);
@@ -199,6 +207,7 @@ void World::loadState(std::istream& in) {
   }
   // Forces of the last step are restored with the rest, so nothing is recomputed (that would
   // advance the contact springs a second time); the list is valid for positionAtBuild_.
+  markDiscBeads();
   prepared_ = true;
   neighborsStale_ = listValid == 0;
 }
@@ -242,6 +251,7 @@ void World::updateNeighbors() {
   }
   neighbors_.rebuild(p.size(), filteredPairs_);
   std::sort(discBeads_.begin(), discBeads_.end());
+  markDiscBeads();
   positionAtBuild_ = p.position;
   maxDisplacement2_ = 0.0;
   neighborsStale_ = false;
@@ -427,8 +437,6 @@ void World::computeForces() {
   if (pool_->size() > 1) pairForce_.resize(neighbors_.pairCount());
   tallies_.assign(static_cast<std::size_t>(pool_->size()), ForceTally{});
   const Eigen::Vector3d omega = disc_ ? disc_->angularVelocity() : Eigen::Vector3d::Zero();
-  discBead_.assign(n, 0);
-  for (const int b : discBeads_) discBead_[static_cast<std::size_t>(b)] = 1;
 
   // Each bead's force and torque are summed in one fixed order: gravity, the pairs in which it is
   // the partner j (by increasing i), the pairs of its own row (by increasing j), the pan's

@@ -122,6 +122,8 @@ class World {
                    ContactHistory& history, ForceTally& tally);
   void prepare();
   void updateNeighbors();
+  /// discBead_ from discBeads_ (after a rebuild or a load).
+  void markDiscBeads();
   void integrateFirstHalf();
   void integrateSecondHalf();
   std::size_t wallSlots() const { return kDiscFeatureCount + planes_.size(); }
