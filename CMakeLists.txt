@@ -68,7 +68,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 # regimes: analysis of simulation state and images (reads state, never the integrator).
 file(GLOB REGIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/regimes/*.cpp)
 add_library(discsim_regimes STATIC ${REGIME_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/physics/disc_geometry.h)
-target_link_libraries(discsim_regimes PUBLIC discsim_physics)
+target_link_libraries(discsim_regimes PUBLIC discsim_physics nlohmann_json::nlohmann_json)
 set_target_properties(discsim_regimes PROPERTIES LINKER_LANGUAGE CXX)
 
 # render: PNG files (libpng), plots (PLplot, its own library so that a plot does not pull in

@@ -18,6 +18,7 @@
 #include "contact_model/registry.h"
 #include "physics/thread_pool.h"
 #include "regimes/departure_angle.h"
+#include "regimes/regime_classifier.h"
 #include "regimes/velocity_profile.h"
 #include "render_outputs.h"
 #include "steady_state.h"
@@ -181,7 +182,8 @@ void appendSample(std::ofstream& out, const World& w) {
 
 /// Feeds every stored window sample to the regime estimators.
 void analyseSamples(const fs::path& file, const std::vector<double>& radius,
-                    DepartureAngleEstimator& departure, VelocityProfileEstimator& profile) {
+                    DepartureAngleEstimator& departure, VelocityProfileEstimator& profile,
+                    RegimeFeatureEstimator& regime) {
   std::ifstream in(file, std::ios::binary);
   std::vector<std::uint8_t> lost;
   std::vector<Eigen::Vector3d> position, velocity;
@@ -202,6 +204,7 @@ void analyseSamples(const fs::path& file, const std::vector<double>& radius,
     const BedSnapshot snap{position, velocity, radius, lost};
     departure.add(snap);
     profile.add(snap);
+    regime.add(snap, t);
   }
 }
 
@@ -422,9 +425,12 @@ int runCase(const RunRequest& request, std::ostream& console) {
                windowStart, steady));
   DepartureAngleEstimator departure(world->disc()->spec());
   VelocityProfileEstimator profile(world->disc()->spec());
-  analyseSamples(work / "samples.bin", world->particles().radius, departure, profile);
+  RegimeFeatureEstimator regime(world->disc()->spec(), c.world.gravity);
+  analyseSamples(work / "samples.bin", world->particles().radius, departure, profile, regime);
   const auto angle = departure.result();
   const auto prof = profile.result();
+  const RegimeFeatures regimeFeatures = regime.result();
+  const RegimeLabel regimeLabel = classifyRegime(regimeFeatures);
   const double wallTotal = state.wallSecondsBefore + wallNow();
 
   nlohmann::json j;
@@ -449,6 +455,7 @@ int runCase(const RunRequest& request, std::ostream& console) {
   j["centrifuging"] = angle.centrifuging;
   j["departure_angle_deg"] = numberOrNull(angle.departureFromLowestDeg);
   j["departure_angle_from_horizontal_deg"] = numberOrNull(angle.departureFromHorizontalDeg);
+  j["regime"] = regimeJson(regimeFeatures, regimeLabel);
   j["passive_layer_m"] = prof.found ? nlohmann::json(prof.passiveLayer_m) : nlohmann::json();
   j["active_layer_m"] = prof.found ? nlohmann::json(prof.activeLayer_m) : nlohmann::json();
   nlohmann::json points = nlohmann::json::array();
@@ -503,6 +510,13 @@ int runCase(const RunRequest& request, std::ostream& console) {
         format("departure angle %.1f deg from the lowest point of the rim (%.1f deg from the "
                "horizontal)",
                angle.departureFromLowestDeg, angle.departureFromHorizontalDeg));
+  log(format(
+      "flow regime: %s (margin %.2f, runner-up %s): slip %.3f, rim coverage %.3f, free "
+      "flight %.4f, surface angle %.1f +- %.1f deg, nonflatness %.4f",
+      std::string(regimeName(regimeLabel.regime)).c_str(), regimeLabel.margin,
+      std::string(regimeName(regimeLabel.runnerUp)).c_str(), regimeFeatures.slipRatio,
+      regimeFeatures.rimCoverage, regimeFeatures.freeFlightFraction, regimeFeatures.surfaceAngleDeg,
+      regimeFeatures.surfaceAngleStdDeg, regimeFeatures.surfaceNonflatness));
   if (prof.found)
     log(format("passive layer %.1f mm, active layer %.1f mm", 1e3 * prof.passiveLayer_m,
                1e3 * prof.activeLayer_m));

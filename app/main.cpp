@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <iostream>
 #include <stdexcept>
@@ -11,8 +12,10 @@
 #include "contact_model/registry.h"
 #include "disc_run.h"
 #include "doe/doe_cli.h"
+#include "doe/regime_map.h"
 #include "liggghts_export.h"
 #include "physics/calibration.h"
+#include "regime_run.h"
 #include "render_outputs.h"
 
 namespace {
@@ -221,6 +224,74 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   sht->add_option("--tile", sheetTile, "tile size, px (32..4096)")->capture_default_str();
 
+  // classify
+  std::string classifyTarget, classifyJson;
+  bool classifySnapshots = false;
+  CLI::App* cls = app.add_subcommand(
+      "classify",
+      "Flow regime (slipping, slumping, rolling, cascading, cataracting, centrifuging) of a "
+      "finished run, with the measured features and the thresholds they are compared with");
+  cls->add_option("target", classifyTarget, "run directory (OUT of discsim run)")->required();
+  cls->add_option("--json", classifyJson, "also write the result as JSON to this file");
+  cls->add_flag("--from-snapshots", classifySnapshots,
+                "recompute the features from the VTU snapshots in the averaging window instead "
+                "of taking summary.json's (needs output.snapshot_interval_s <= the window / 2)");
+  {
+    const discsim::RegimeThresholds t;
+    char footer[1400];
+    std::snprintf(
+        footer, sizeof footer,
+        "\nThe rules, first that holds (regimes/regime_classifier.h; thresholds from runs, "
+        "regimes/README.md):\n"
+        "  centrifuging  rim_coverage >= %g (fraction of the rim covered by beads turning with "
+        "the wall)\n"
+        "  slipping      slip_ratio >= %g (1 - rim beads' speed along the wall / wall speed)\n"
+        "  cataracting   free_flight_fraction >= %g (beads touching nothing, clear of the walls, "
+        "ballistic)\n"
+        "  cascading     surface_nonflatness >= %g (RMS of the free surface about a line / R)\n"
+        "  slumping      surface_angle_std_deg >= %g (the surface angle swinging in time)\n"
+        "  rolling       otherwise.\n"
+        "margin = the smallest |ln(feature / threshold)| of the rules tested: how far the label "
+        "is from flipping (to runner_up).\n",
+        t.centrifugingCoverage, t.slippingSlip, t.cataractingFreeFlight, t.cascadingNonflatness,
+        t.slumpingAngleStd);
+    cls->footer(footer);
+  }
+
+  // regime-map
+  discsim::RegimeMapOptions mapOptions;
+  std::vector<std::string> mapRuns;
+  std::string mapOut;
+  CLI::App* rmap = app.add_subcommand(
+      "regime-map",
+      "Run (or resume, or collect) a sweep over speed (and inclination, fill) and draw the flow "
+      "regime map with the departure angle and the Froude-number lines");
+  rmap->add_option("out", mapOut, "directory of the sweep and its map (a doe campaign)")
+      ->required();
+  rmap->add_option("--rs", mapOptions.speeds_rpm, "rotational speeds, rpm (e.g. 5,10,20,40)")
+      ->delimiter(',');
+  rmap->add_option("--ai", mapOptions.inclinations_deg,
+                   "inclinations, degrees (default: the case's)")
+      ->delimiter(',');
+  rmap->add_option("--fd", mapOptions.fills_percent, "filling degrees, % (default: the case's)")
+      ->delimiter(',');
+  rmap->add_option("--case", mapOptions.caseFile,
+                   "base case file (default: the study's centre point)");
+  rmap->add_option("--set", mapOptions.sets, "set any case key of the base case (repeatable)");
+  rmap->add_option("--time", mapOptions.time_s, "spinning time per run, s")->capture_default_str();
+  rmap->add_option("--window", mapOptions.window_s, "averaging window per run, s")
+      ->capture_default_str();
+  rmap->add_option("-j,--jobs", mapOptions.jobs, "runs at the same time")->capture_default_str();
+  rmap->add_option("--runs", mapRuns,
+                   "instead of running a sweep: map these finished run directories");
+  rmap->footer(
+      "\nWrites OUT/regime-map.png (regime per point in the RS-AI plane, one image per FD, the "
+      "departure angle under each point, the lines Fr = omega^2 R / (g sin AI) = 1e-3, 1e-2, 0.1 "
+      "and 1), OUT/departure-angle.png, OUT/regime-map.csv and OUT/regime-map.json. Runs are "
+      "children `discsim run` of a campaign in OUT (see discsim doe): running it again resumes.\n"
+      "Example:\n  discsim regime-map maps/fd5-ai50 --rs 5,10,20,30,40,50,60 --ai 50 --fd 5 -j "
+      "2\n");
+
   // doe: designs of experiments (doe/doe_cli.cpp)
   discsim::doe::DoeCli doeCli(app);
 
@@ -318,6 +389,30 @@ int main(int argc, char** argv) {
       discsim::writeSheet(runs, sheetOut, discsim::render::parseColoring(sheetColor), sheetTile);
       std::printf("wrote %s (%zu runs)\n", sheetOut.c_str(), runs.size());
       return 0;
+    }
+    if (*cls) {
+      if (!std::filesystem::is_directory(classifyTarget))
+        throw InputError("classify " + classifyTarget + ": not a run directory");
+      if (!classifyJson.empty()) requireOutputDir(classifyJson, "--json");
+      return discsim::classifyRunDir(classifyTarget, std::cout, classifySnapshots, classifyJson);
+    }
+    if (*rmap) {
+      if (mapOptions.jobs < 1 || mapOptions.jobs > 256)
+        throw InputError("--jobs " + std::to_string(mapOptions.jobs) + ": valid 1..256");
+      if (!(mapOptions.time_s > 0) || !(mapOptions.window_s > 0) ||
+          mapOptions.window_s > mapOptions.time_s)
+        throw InputError("--time and --window: need 0 < window <= time (s)");
+      for (double rs : mapOptions.speeds_rpm)
+        if (!(rs >= 0 && rs <= 1000))
+          throw InputError("--rs " + std::to_string(rs) + ": valid 0..1000 rpm");
+      mapOptions.out = mapOut;
+      mapOptions.runs.assign(mapRuns.begin(), mapRuns.end());
+      if (mapOptions.runs.empty() && mapOptions.speeds_rpm.empty() &&
+          !std::filesystem::exists(mapOptions.out / "campaign.json"))
+        throw InputError(
+            "regime-map: give --rs speeds (or --runs finished runs, or an existing "
+            "map directory to resume)");
+      return discsim::regimeMap(mapOptions, std::cout);
     }
     if (*lig) {
       const CaseConfig config = exportCase.resolve();

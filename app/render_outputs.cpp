@@ -51,30 +51,6 @@ void describe(render::Scene& scene, const CaseConfig& config, double spinTime, d
                     {"discsim.case", config.toToml()}};
 }
 
-nlohmann::json readJson(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot read " + path.string() + " (is this a finished run?)");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path.string() + ": " + e.what());
-  }
-}
-
-double numberIn(const nlohmann::json& j, const char* key, const fs::path& path) {
-  if (!j.contains(key) || !j[key].is_number())
-    throw InputError(path.string() + ": no number '" + key + "'");
-  return j[key].get<double>();
-}
-
-CaseConfig caseOfRun(const fs::path& run) {
-  CaseConfig config;
-  if (!fs::exists(run / "case.toml"))
-    throw InputError(run.string() + " is not a discsim run directory (no case.toml)");
-  config.loadFile(run / "case.toml");
-  return config;
-}
-
 /// The columns of a CSV file with a header line, by name.
 std::map<std::string, std::vector<double>> readCsv(const fs::path& path) {
   std::ifstream in(path);
@@ -98,6 +74,30 @@ std::map<std::string, std::vector<double>> readCsv(const fs::path& path) {
 }
 
 }  // namespace
+
+nlohmann::json readJson(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot read " + path.string() + " (is this a finished run?)");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path.string() + ": " + e.what());
+  }
+}
+
+double numberIn(const nlohmann::json& j, const char* key, const fs::path& path) {
+  if (!j.contains(key) || !j[key].is_number())
+    throw InputError(path.string() + ": no number '" + key + "'");
+  return j[key].get<double>();
+}
+
+CaseConfig caseOfRun(const fs::path& run) {
+  CaseConfig config;
+  if (!fs::exists(run / "case.toml"))
+    throw InputError(run.string() + " is not a discsim run directory (no case.toml)");
+  config.loadFile(run / "case.toml");
+  return config;
+}
 
 render::Scene sceneOf(const World& world, const CaseConfig& config, double spinStart) {
   render::Scene scene;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +19,14 @@
 #include "render/renderer.h"
 
 namespace discsim {
+
+/// A run directory's JSON file (summary.json); InputError naming the file when it is missing or
+/// malformed.
+nlohmann::json readJson(const std::filesystem::path& path);
+/// j[key] as a number; InputError naming the file and the key otherwise.
+double numberIn(const nlohmann::json& j, const char* key, const std::filesystem::path& path);
+/// The resolved case of a run directory (its case.toml); InputError when there is none.
+CaseConfig caseOfRun(const std::filesystem::path& run);
 
 /// The scene of the world's state: beads not lost, the pan's pose, a caption (time, FD, AI,
 /// RS) and the case as PNG text chunks (the resolved case file, FD, AI, RS).
