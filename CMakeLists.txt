@@ -68,7 +68,24 @@ find_package(nlohmann_json 3.10 REQUIRED)
 # regimes: analysis of simulation state and images (reads state, never the integrator).
 file(GLOB REGIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/regimes/*.cpp)
 add_library(discsim_regimes STATIC ${REGIME_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/physics/disc_geometry.h)
-target_link_libraries(discsim_regimes PUBLIC discsim_physics)
+# OpenCV (core, imgproc, imgcodecs) for the image classifier (regimes/image_*, disc_detect,
+# bed_mask, mask_compare). Debian ships OpenCVConfig.cmake only in the libopencv-dev
+# metapackage (all modules); with just the three -dev packages of scripts/install-deps.sh the
+# libraries are found directly and wrapped in the same imported targets.
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
+if(NOT OpenCV_FOUND)
+  find_path(DISCSIM_OPENCV_INCLUDE opencv2/imgproc.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  set(OpenCV_LIBS)
+  foreach(module core imgproc imgcodecs)
+    find_library(DISCSIM_OPENCV_${module} opencv_${module} REQUIRED)
+    add_library(opencv_${module} UNKNOWN IMPORTED)
+    set_target_properties(opencv_${module} PROPERTIES IMPORTED_LOCATION ${DISCSIM_OPENCV_${module}}
+                          INTERFACE_INCLUDE_DIRECTORIES ${DISCSIM_OPENCV_INCLUDE})
+    list(APPEND OpenCV_LIBS opencv_${module})
+  endforeach()
+  message(STATUS "OpenCV: no OpenCVConfig.cmake, using ${DISCSIM_OPENCV_INCLUDE} and ${OpenCV_LIBS}")
+endif()
+target_link_libraries(discsim_regimes PUBLIC discsim_physics ${OpenCV_LIBS})
 set_target_properties(discsim_regimes PROPERTIES LINKER_LANGUAGE CXX)
 
 # render: PNG files (libpng), plots (PLplot, its own library so that a plot does not pull in
