@@ -11,6 +11,7 @@
 #include "contact_model/registry.h"
 #include "disc_run.h"
 #include "doe/doe_cli.h"
+#include "image_cli.h"
 #include "liggghts_export.h"
 #include "physics/calibration.h"
 #include "render_outputs.h"
@@ -89,6 +90,16 @@ void requireOutputDir(const std::string& file, const char* option) {
     throw InputError(std::string(option) + " " + file + ": directory " + parent.string() +
                      " does not exist");
 }
+
+// ==== MERGE POINT (classify RUN_DIR) ================================================
+// `discsim classify RUN_DIR` belongs to the particle classifier (regimes/regime_classifier.*),
+// merged from the lead engineer's branch: replace this stub by its classifyRunDir.
+int classifyRunDir(const std::string& dir, std::ostream& out) {
+  (void)dir;
+  (void)out;
+  throw InputError("classify RUN_DIR: not in this branch");
+}
+// ==== END MERGE POINT ================================================================
 
 }  // namespace
 
@@ -224,6 +235,9 @@ int main(int argc, char** argv) {
   // doe: designs of experiments (doe/doe_cli.cpp)
   discsim::doe::DoeCli doeCli(app);
 
+  // classify, compare: flow regimes from images (app/image_cli.cpp); classify RUN_DIR below
+  discsim::ImageCli imageCli(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -232,6 +246,9 @@ int main(int argc, char** argv) {
   }
   try {
     if (doeCli.parsed()) return doeCli.run(std::cout);
+    if (imageCli.classifyParsed() && std::filesystem::is_directory(imageCli.classifyTarget()))
+      return classifyRunDir(imageCli.classifyTarget(), std::cout);
+    if (imageCli.classifyParsed() || imageCli.compareParsed()) return imageCli.run(std::cout);
     if (*run) {
       discsim::RunRequest request;
       request.progress = !quiet;
