@@ -205,6 +205,8 @@ nlohmann::json imageReportJson(const ImageReport& r) {
                    {"rim_coverage", f.rimCoverage},
                    {"flying_area", f.flyingArea},
                    {"flying_blobs", f.flyingBlobs},
+                   {"dilute_area", f.diluteArea},
+                   {"thrown_area", f.thrownArea},
                    {"surface_bend", f.surfaceBend},
                    {"surface_roughness", f.surfaceRoughness},
                    {"centroid_x", f.centroidX},
@@ -212,8 +214,7 @@ nlohmann::json imageReportJson(const ImageReport& r) {
                    {"texture_contrast", c.segmentation.contrast},
                    {"texture_threshold", c.segmentation.threshold}};
   j["thresholds"] = {{"ring_rim_coverage", kRingCoverage},
-                     {"flying_area", kFlyingAreaMin},
-                     {"flying_blobs", kFlyingBlobsMin},
+                     {"thrown_area", kThrownMin},
                      {"surface_bend", kBendMin}};
   j["conventions"] =
       "angles in degrees; phi from the lowest rim point, positive in the direction of rotation; "

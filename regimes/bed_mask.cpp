@@ -175,6 +175,18 @@ BedSegmentation segmentBed(const cv::Mat& bgr, const ImageFrame& frame) {
     flyingPixels += area;
   }
   seg.flyingArea = flyingPixels / std::max(1, cv::countNonZero(seg.bed));
+
+  // Step 6: the dilute part of the bed, where the closing bridged the gaps between beads.
+  cv::Mat rawF, bedF, inBed = raw & seg.bed;
+  inBed.convertTo(rawF, CV_32F, 1.0 / 255.0);
+  seg.bed.convertTo(bedF, CV_32F, 1.0 / 255.0);
+  const cv::Size dw(kDiluteWindow, kDiluteWindow);
+  cv::boxFilter(rawF, rawF, CV_32F, dw, cv::Point(-1, -1), false);
+  cv::boxFilter(bedF, bedF, CV_32F, dw, cv::Point(-1, -1), false);
+  cv::Mat ratio = rawF / cv::max(bedF, 1.0f);
+  seg.dilute = (ratio < kDiluteRatio) & seg.bed;
+  seg.diluteArea =
+      static_cast<double>(cv::countNonZero(seg.dilute)) / std::max(1, cv::countNonZero(seg.bed));
   return seg;
 }
 

@@ -35,6 +35,9 @@
 //  5. flying = raw outside bed dilated by kFlyingGap px and within rho <= 1 - kFlyingRimBand,
 //     opened (3 px ellipse), blobs of at least kMinFlyingArea px: the beads in flight, away
 //     from the bed and from the rim's edge.
+//  6. dilute = the bed's pixels where, within a kDiluteWindow px box, less than kDiluteRatio of
+//     the bed's pixels are textured (raw): beads in flight close enough to be bridged into the
+//     bed by the closing (a curtain of thrown beads), not a packed bed (ratio ~1).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -51,7 +54,9 @@ inline constexpr int kOpenSize = 5;             ///< (unit: canonical pixels)
 inline constexpr int kFlyingGap = 6;            ///< (unit: canonical pixels)
 inline constexpr int kMinFlyingArea = 12;       ///< (unit: canonical pixels^2)
 inline constexpr double kFlyingRimBand = 0.05;  ///< (unit: disc radii)
-inline constexpr double kMirrorRho = 0.985;     ///< (unit: disc radii)
+inline constexpr int kDiluteWindow = 15;        ///< (unit: canonical pixels, 2 beads)
+inline constexpr double kDiluteRatio = 0.6;
+inline constexpr double kMirrorRho = 0.985;  ///< (unit: disc radii)
 inline constexpr double kMinContrast = 2.0;
 inline constexpr double kMinBedFraction = 0.003;
 inline constexpr double kMinComponent = 0.002;
@@ -71,11 +76,13 @@ struct BedSegmentation {
   cv::Mat bed;               ///< CV_8U, 255 = bed (step 4), canonical frame
   cv::Mat main;              ///< CV_8U, 255 = the largest bed component
   cv::Mat flying;            ///< CV_8U, 255 = beads in flight (step 5)
+  cv::Mat dilute;            ///< CV_8U, 255 = the dilute part of the bed (step 6)
   double threshold = 0.0;    ///< Otsu's T (unit: grey levels of standard deviation)
   double contrast = 0.0;     ///< step 3
   int flyingBlobs = 0;       ///< blobs of step 5
   double flyingArea = 0.0;   ///< their area / the bed's area
   double bedFraction = 0.0;  ///< bed area / disc area
+  double diluteArea = 0.0;   ///< dilute area / the bed's area (step 6)
 };
 
 /// The canonical image of `bgr` (8-bit BGR) in `frame`; `mirrorOutside` applies step 1's

@@ -161,9 +161,10 @@ cv::Mat polarMask(const cv::Mat& canonicalMask) {
   return polar;
 }
 
-ImageRegime analyseBedMask(const cv::Mat& bed, const cv::Mat& flying) {
+ImageRegime analyseBedMask(const cv::Mat& bed, const cv::Mat& flying, const cv::Mat& dilute) {
   checkMask(bed, "analyseBedMask: bed");
   if (!flying.empty()) checkMask(flying, "analyseBedMask: flying");
+  if (!dilute.empty()) checkMask(dilute, "analyseBedMask: dilute");
   ImageRegime r;
   ImageFeatures& f = r.features;
   ImageAngles& a = r.angles;
@@ -181,6 +182,8 @@ ImageRegime analyseBedMask(const cv::Mat& bed, const cv::Mat& flying) {
     f.flyingBlobs = n - 1;
     f.flyingArea = static_cast<double>(cv::countNonZero(flying)) / bedPixels;
   }
+  if (!dilute.empty()) f.diluteArea = static_cast<double>(cv::countNonZero(dilute)) / bedPixels;
+  f.thrownArea = f.flyingArea + f.diluteArea;
   // Main component.
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8);
@@ -266,11 +269,9 @@ ImageRegime analyseBedMask(const cv::Mat& bed, const cv::Mat& flying) {
   };
   if (test(f.rimCoverage, kRingCoverage)) {
     r.label = FlowRegime::Centrifuging;
-  } else if (test(f.flyingArea, kFlyingAreaMin) && f.flyingBlobs >= kFlyingBlobsMin) {
+  } else if (test(f.thrownArea, kThrownMin)) {
     r.label = FlowRegime::Cataracting;
   } else {
-    if (f.flyingBlobs < kFlyingBlobsMin && f.flyingArea >= kFlyingAreaMin)
-      margins.back() = std::abs(static_cast<double>(f.flyingBlobs) / kFlyingBlobsMin - 1.0);
     r.label = std::isfinite(f.surfaceBend) && test(f.surfaceBend, kBendMin) ? FlowRegime::Cascading
                                                                             : FlowRegime::Rolling;
   }
@@ -293,7 +294,7 @@ ImageClassification classifyImage(const cv::Mat& bgr, const ImageClassifyOptions
   if (options.rotation) {
     if (*options.rotation == Rotation::Cw) {
       out.frame.rotation = Rotation::Cw;
-      for (cv::Mat* m : {&seg.canonical, &seg.bed, &seg.main, &seg.flying})
+      for (cv::Mat* m : {&seg.canonical, &seg.bed, &seg.main, &seg.flying, &seg.dilute})
         *m = mirrorCanonical(*m);
     }
   } else {
@@ -302,12 +303,12 @@ ImageClassification classifyImage(const cv::Mat& bgr, const ImageClassifyOptions
     const double x = (mo.m10 / mo.m00 - kC) / kCanonicalRadius;
     if (x < -kRotationShift) {
       out.frame.rotation = Rotation::Cw;
-      for (cv::Mat* m : {&seg.canonical, &seg.bed, &seg.main, &seg.flying})
+      for (cv::Mat* m : {&seg.canonical, &seg.bed, &seg.main, &seg.flying, &seg.dilute})
         *m = mirrorCanonical(*m);
     }
     out.rotationAmbiguous = std::abs(x) <= kRotationShift;
   }
-  out.regime = analyseBedMask(seg.bed, seg.flying);
+  out.regime = analyseBedMask(seg.bed, seg.flying, seg.dilute);
   return out;
 }
 

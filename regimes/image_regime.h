@@ -52,8 +52,8 @@
 // Label (one image has no time and no wall speed: slipping and slumping look like rolling and
 // are never returned; the particle classifier, regimes/regime_classifier.h, tells them apart):
 //   centrifuging  rimCoverage >= kRingCoverage (the bed held against the rim all round);
-//   cataracting   else flyingArea >= kFlyingAreaMin and flyingBlobs >= kFlyingBlobsMin
-//                 (beads in flight away from the bed);
+//   cataracting   else thrownArea = flyingArea + diluteArea >= kThrownMin (beads in flight:
+//                 apart from the bed, or a dilute curtain bridged into it; bed_mask.h 5, 6);
 //   cascading     else surfaceBend >= kBendMin (the surface bends into a kidney);
 //   rolling       otherwise (a flat inclined surface).
 // margin = min over the tests evaluated before the decision (and the deciding one) of
@@ -80,8 +80,7 @@ inline constexpr double kRimBand = 0.04;
 inline constexpr int kEndWindow = 12;
 inline constexpr int kMaxGapBins = 12;
 inline constexpr double kRingCoverage = 0.95;
-inline constexpr double kFlyingAreaMin = 0.01;
-inline constexpr int kFlyingBlobsMin = 5;
+inline constexpr double kThrownMin = 0.02;
 inline constexpr double kBendMin = 0.038;
 
 struct ImageFeatures {
@@ -90,6 +89,8 @@ struct ImageFeatures {
   double rimCoverage = 0.0;        ///< step 2 (0..1)
   double flyingArea = 0.0;         ///< flying area / bed area
   int flyingBlobs = 0;             ///< blobs in flight
+  double diluteArea = 0.0;         ///< dilute part of the bed / bed area
+  double thrownArea = 0.0;         ///< flyingArea + diluteArea
   double surfaceBend = kNaN;       ///< step 8 (dimensionless; NaN: no free surface)
   double surfaceRoughness = kNaN;  ///< step 8 (dimensionless)
   double centroidX = 0.0;          ///< bed centroid, normalised X (+: rising side)
@@ -117,9 +118,10 @@ struct ImageRegime {
 cv::Mat polarMask(const cv::Mat& canonicalMask);
 
 /// Steps 1-8 and the label from canonical masks (ccw frame): `bed` (all of the bed; its largest
-/// component is the main one) and `flying` (may be empty). Throws std::invalid_argument for a
-/// mask of the wrong size or type, or an empty bed.
-ImageRegime analyseBedMask(const cv::Mat& bed, const cv::Mat& flying = cv::Mat());
+/// component is the main one), `flying` and `dilute` (bed_mask.h steps 5 and 6; may be empty).
+/// Throws std::invalid_argument for a mask of the wrong size or type, or an empty bed.
+ImageRegime analyseBedMask(const cv::Mat& bed, const cv::Mat& flying = cv::Mat(),
+                           const cv::Mat& dilute = cv::Mat());
 
 /// How classifyImage finds the frame.
 struct ImageClassifyOptions {
