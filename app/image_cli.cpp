@@ -388,7 +388,9 @@ int ImageCli::runCompare(std::ostream& out) const {
   overlay.copyTo(fig(cv::Rect(2 * n, top, n, n)));
   text(fig, "photo: " + fs::path(photo_.path).filename().string(), 8, 22, 0.55, photoColour);
   text(fig, "simulation: " + fs::path(sim.path).filename().string(), n + 8, 22, 0.55, simColour);
-  text(fig, "overlay of the bed contours", 2 * n + 8, 22, 0.55);
+  text(fig, "bed contours:", 2 * n + 8, 22, 0.55);
+  text(fig, "photo", 2 * n + 138, 22, 0.55, photoColour);
+  text(fig, "simulation", 2 * n + 198, 22, 0.55, simColour);
   int y = top + n + 20;
   for (const std::string& line : describe(photo)) {
     text(fig, line, 8, y);
