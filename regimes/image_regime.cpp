@@ -299,7 +299,7 @@ ImageClassification classifyImage(const cv::Mat& bgr, const ImageClassifyOptions
     }
   } else {
     out.rotationInferred = true;
-    const cv::Moments mo = cv::moments(seg.bed, true);
+    const cv::Moments mo = cv::moments(seg.main, true);
     const double x = (mo.m10 / mo.m00 - kC) / kCanonicalRadius;
     if (x < -kRotationShift) {
       out.frame.rotation = Rotation::Cw;

@@ -139,10 +139,11 @@ struct ImageClassification {
   BedSegmentation segmentation;            ///< in the ccw canonical frame
 };
 
-/// Rotation auto: the bed is carried up on the rising side, so its centroid lies on that side
-/// of the vertical through the lowest rim point. The image is segmented assuming ccw; a bed
-/// centroid at X < -kRotationShift means cw (the masks are mirrored), |X| <= kRotationShift
-/// is ambiguous (a ring, a bed at rest): ccw is taken and rotationAmbiguous set.
+/// Rotation auto: the bed is carried up on the rising side, so the centroid of its main
+/// component (beads in flight left out) lies on that side of the vertical through the lowest
+/// rim point. The image is segmented assuming ccw; that centroid at X < -kRotationShift means cw
+/// (the masks are mirrored), |X| <= kRotationShift is ambiguous (a ring, a bed at rest): ccw is
+/// taken and rotationAmbiguous set.
 inline constexpr double kRotationShift = 0.02;
 
 /// Detect (or take) the disc, segment, resolve the rotation and analyse. Throws

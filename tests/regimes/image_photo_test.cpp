@@ -205,6 +205,64 @@ TEST(RenderTest, GivenDiscSkipsDetection) {
               classifyImage(clean, {}).regime.angles.departureFromLowestDeg, 1.0);
 }
 
+/// A drawn pan (outline radius 180 px, base radius 150 px, centre (200, 200)) holding a packed
+/// bed of beads (5.4 px, the study's d/R) filling the segment between rim angles -30 and 110
+/// deg, and `thrown` beads scattered over the empty part above the bed's shoulder.
+cv::Mat drawnPan(int thrown) {
+  cv::Mat img(400, 400, CV_8UC3, cv::Scalar(12, 12, 12));
+  const cv::Point2d c(200, 200);
+  cv::circle(img, c, 180, cv::Scalar(150, 150, 150), cv::FILLED, cv::LINE_AA);
+  cv::circle(img, c, 150, cv::Scalar(95, 95, 95), cv::FILLED, cv::LINE_AA);
+  const double R = 150, r = 2.7, kRad = M_PI / 180;
+  auto at = [&](double phiDeg, double rho) {  // ccw image, lowest point at the bottom
+    return cv::Point2d(c.x + R * rho * std::sin(phiDeg * kRad),
+                       c.y + R * rho * std::cos(phiDeg * kRad));
+  };
+  auto bead = [&](const cv::Point2d& p) {
+    // Shaded glass: a dark edge, a lighter body, a highlight (the gaps and shading that make a
+    // packed bed textured).
+    cv::circle(img, p, 3, cv::Scalar(70, 75, 72), cv::FILLED, cv::LINE_AA);
+    cv::circle(img, p, 2, cv::Scalar(185, 195, 190), cv::FILLED, cv::LINE_AA);
+    cv::circle(img, p + cv::Point2d(-1, -1), 1, cv::Scalar(250, 250, 250), cv::FILLED);
+  };
+  const cv::Point2d a = at(-30, 1), b = at(110, 1), mid = at(40, 1);
+  auto side = [&](const cv::Point2d& p) {
+    return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+  };
+  for (double y = 0; y < 400; y += 2 * r * 0.866)
+    for (double x = std::fmod(y, 4 * r * 0.866) < 1 ? 0 : r; x < 400; x += 2 * r) {
+      const cv::Point2d p(x, y);
+      if (std::hypot(p.x - c.x, p.y - c.y) <= R - r && side(p) * side(mid) > 0) bead(p);
+    }
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> phi(115, 200), rho(0.35, 0.85);
+  std::vector<cv::Point2d> placed;
+  while (static_cast<int>(placed.size()) < thrown) {
+    const cv::Point2d p = at(phi(rng), rho(rng));
+    if (side(p) * side(mid) > -2 * R * 12) continue;  // keep clear of the bed's surface
+    bool apart = true;
+    for (const auto& q : placed) apart = apart && std::hypot(p.x - q.x, p.y - q.y) > 4 * r;
+    if (!apart) continue;
+    placed.push_back(p);
+    bead(p);
+  }
+  return img;
+}
+
+TEST(DrawnPan, PackedBedIsRollingAndAThrownCurtainIsCataracting) {
+  const ImageClassification packed = classifyImage(drawnPan(0), {});
+  EXPECT_NEAR(packed.frame.disc.r, 150.0, 1.5);
+  EXPECT_EQ(packed.regime.label, FlowRegime::Rolling);
+  EXPECT_NEAR(packed.regime.angles.departureFromLowestDeg, 110.0, 2.0);
+  EXPECT_NEAR(packed.regime.angles.arcStartDeg, -30.0, 2.0);
+  EXPECT_LT(packed.regime.features.thrownArea, 0.5 * kThrownMin);
+  // 60 beads in flight over the shoulder, a few bead diameters apart.
+  const ImageClassification thrown = classifyImage(drawnPan(60), {});
+  EXPECT_EQ(thrown.regime.label, FlowRegime::Cataracting);
+  EXPECT_GT(thrown.regime.features.thrownArea, kThrownMin);
+  EXPECT_NEAR(thrown.regime.angles.departureFromLowestDeg, 110.0, 2.0);
+}
+
 TEST(ImageErrors, NoDiscAndNoBedAreClearErrors) {
   // Uniform grey: no circle at all.
   const cv::Mat grey(300, 300, CV_8UC3, cv::Scalar(128, 128, 128));
