@@ -13,6 +13,7 @@
 #include "disc_run.h"
 #include "doe/doe_cli.h"
 #include "doe/regime_map.h"
+#include "image_cli.h"
 #include "liggghts_export.h"
 #include "physics/calibration.h"
 #include "regime_run.h"
@@ -224,40 +225,6 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   sht->add_option("--tile", sheetTile, "tile size, px (32..4096)")->capture_default_str();
 
-  // classify
-  std::string classifyTarget, classifyJson;
-  bool classifySnapshots = false;
-  CLI::App* cls = app.add_subcommand(
-      "classify",
-      "Flow regime (slipping, slumping, rolling, cascading, cataracting, centrifuging) of a "
-      "finished run, with the measured features and the thresholds they are compared with");
-  cls->add_option("target", classifyTarget, "run directory (OUT of discsim run)")->required();
-  cls->add_option("--json", classifyJson, "also write the result as JSON to this file");
-  cls->add_flag("--from-snapshots", classifySnapshots,
-                "recompute the features from the VTU snapshots in the averaging window instead "
-                "of taking summary.json's (needs output.snapshot_interval_s <= the window / 2)");
-  {
-    const discsim::RegimeThresholds t;
-    char footer[1400];
-    std::snprintf(
-        footer, sizeof footer,
-        "\nThe rules, first that holds (regimes/regime_classifier.h; thresholds from runs, "
-        "regimes/README.md):\n"
-        "  centrifuging  rim_coverage >= %g (fraction of the rim covered by beads turning with "
-        "the wall)\n"
-        "  slipping      slip_ratio >= %g (1 - rim beads' speed along the wall / wall speed)\n"
-        "  cataracting   free_flight_fraction >= %g (beads touching nothing, clear of the walls, "
-        "ballistic)\n"
-        "  cascading     surface_nonflatness >= %g (RMS of the free surface about a line / R)\n"
-        "  slumping      surface_angle_std_deg >= %g (the surface angle swinging in time)\n"
-        "  rolling       otherwise.\n"
-        "margin = the smallest |ln(feature / threshold)| of the rules tested: how far the label "
-        "is from flipping (to runner_up).\n",
-        t.centrifugingCoverage, t.slippingSlip, t.cataractingFreeFlight, t.cascadingNonflatness,
-        t.slumpingAngleStd);
-    cls->footer(footer);
-  }
-
   // regime-map
   discsim::RegimeMapOptions mapOptions;
   std::vector<std::string> mapRuns;
@@ -282,6 +249,8 @@ int main(int argc, char** argv) {
   rmap->add_option("--window", mapOptions.window_s, "averaging window per run, s")
       ->capture_default_str();
   rmap->add_option("-j,--jobs", mapOptions.jobs, "runs at the same time")->capture_default_str();
+  rmap->add_flag("--from-snapshots", mapOptions.fromSnapshots,
+                 "classify each run from its VTU snapshots (as classify --from-snapshots)");
   rmap->add_option("--runs", mapRuns,
                    "instead of running a sweep: map these finished run directories");
   rmap->footer(
@@ -295,6 +264,36 @@ int main(int argc, char** argv) {
   // doe: designs of experiments (doe/doe_cli.cpp)
   discsim::doe::DoeCli doeCli(app);
 
+  // classify, compare: flow regimes from images (app/image_cli.cpp); classify RUN_DIR below
+  discsim::ImageCli imageCli(app);
+  bool classifySnapshots = false;
+  imageCli.classifyApp()->add_flag(
+      "--from-snapshots", classifySnapshots,
+      "RUN_DIR only: recompute the features from the VTU snapshots in the averaging window "
+      "instead of taking summary.json's (needs output.snapshot_interval_s <= the window / 2)");
+  {
+    const discsim::RegimeThresholds t;
+    char footer[1400];
+    std::snprintf(
+        footer, sizeof footer,
+        "\nRUN_DIR: the particle classifier. The rules, first that holds "
+        "(regimes/regime_classifier.h; thresholds from runs, "
+        "regimes/README.md):\n"
+        "  centrifuging  rim_coverage >= %g (fraction of the rim covered by beads turning with "
+        "the wall)\n"
+        "  slipping      slip_ratio >= %g (1 - rim beads' speed along the wall / wall speed)\n"
+        "  cataracting   free_flight_fraction >= %g (beads touching nothing, clear of the walls, "
+        "ballistic)\n"
+        "  cascading     surface_nonflatness >= %g (RMS of the free surface about a line / R)\n"
+        "  slumping      surface_angle_std_deg >= %g (the surface angle swinging in time)\n"
+        "  rolling       otherwise.\n"
+        "margin = the smallest |ln(feature / threshold)| of the rules tested: how far the label "
+        "is from flipping (to runner_up).\n",
+        t.centrifugingCoverage, t.slippingSlip, t.cataractingFreeFlight, t.cascadingNonflatness,
+        t.slumpingAngleStd);
+    imageCli.classifyApp()->footer(std::string(footer) + imageCli.classifyApp()->get_footer());
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -303,6 +302,16 @@ int main(int argc, char** argv) {
   }
   try {
     if (doeCli.parsed()) return doeCli.run(std::cout);
+    if (imageCli.classifyParsed() && std::filesystem::is_directory(imageCli.classifyTarget())) {
+      if (!imageCli.classifyOut().empty())
+        throw InputError("classify RUN_DIR: -o is for images; use --json FILE");
+      if (!imageCli.classifyJson().empty()) requireOutputDir(imageCli.classifyJson(), "--json");
+      return discsim::classifyRunDir(imageCli.classifyTarget(), std::cout, classifySnapshots,
+                                     imageCli.classifyJson());
+    }
+    if (imageCli.classifyParsed() && classifySnapshots)
+      throw InputError("--from-snapshots: only for a run directory");
+    if (imageCli.classifyParsed() || imageCli.compareParsed()) return imageCli.run(std::cout);
     if (*run) {
       discsim::RunRequest request;
       request.progress = !quiet;
@@ -389,12 +398,6 @@ int main(int argc, char** argv) {
       discsim::writeSheet(runs, sheetOut, discsim::render::parseColoring(sheetColor), sheetTile);
       std::printf("wrote %s (%zu runs)\n", sheetOut.c_str(), runs.size());
       return 0;
-    }
-    if (*cls) {
-      if (!std::filesystem::is_directory(classifyTarget))
-        throw InputError("classify " + classifyTarget + ": not a run directory");
-      if (!classifyJson.empty()) requireOutputDir(classifyJson, "--json");
-      return discsim::classifyRunDir(classifyTarget, std::cout, classifySnapshots, classifyJson);
     }
     if (*rmap) {
       if (mapOptions.jobs < 1 || mapOptions.jobs > 256)

@@ -257,8 +257,8 @@ void writeSheet(const std::vector<fs::path>& runs, const fs::path& out, render::
       e.lines.push_back(format("departure angle %.1f°", s["departure_angle_deg"].get<double>()));
     else
       e.lines.push_back("departure angle: none found");
-    if (s.contains("regime") && s["regime"].is_string())
-      e.lines.push_back("regime: " + s["regime"].get<std::string>());
+    if (s.contains("regime") && s["regime"].is_object() && s["regime"]["label"].is_string())
+      e.lines.push_back("regime: " + s["regime"]["label"].get<std::string>());
     entries.push_back(std::move(e));
   }
   // Rows by inclination, speeds increasing to the right.

@@ -93,7 +93,7 @@ int regimeMap(const RegimeMapOptions& o, std::ostream& out) {
   std::vector<Row> rows;
   double radius = 0.175, g = 9.81;
   for (const fs::path& run : runs) {
-    const nlohmann::json j = classifyRun(run);
+    const nlohmann::json j = classifyRun(run, o.fromSnapshots);
     const DiscCase c = caseOfRun(run).toDiscCase();
     radius = c.disc.radius;
     g = c.world.gravity.norm();

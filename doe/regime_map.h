@@ -19,7 +19,8 @@ struct RegimeMapOptions {
   std::string caseFile;                     ///< base case ("" = the study's centre point)
   std::vector<std::string> sets;            ///< key=value overrides of the base case
   double time_s = 4.0, window_s = 1.5;      ///< spinning time and averaging window per run
-  int jobs = 1;                             ///< runs at the same time
+  bool fromSnapshots = false;    ///< classify from the VTU snapshots (classify --from-snapshots)
+  int jobs = 1;                  ///< runs at the same time
   std::filesystem::path binary;  ///< discsim executable of the child runs ("" = this one)
 };
 

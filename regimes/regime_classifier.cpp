@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "regimes/regime_classifier.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -239,12 +238,10 @@ RegimeFeatureEstimator::Surface RegimeFeatureEstimator::surfaceOf(const Frame& f
   for (const auto& q : p) c += q;
   c /= static_cast<double>(p.size());
   if (c.norm() < 0.25 * R) return out;  // no heap against one side of the rim (e.g. a ring)
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  for (const auto& q : p) cov += (q - c) * (q - c).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
-  Eigen::Vector2d n = eig.eigenvectors().col(0);  // minor axis (eigenvalues ascending)
-  Eigen::Vector2d t = eig.eigenvectors().col(1);
-  if (n.dot(c) > 0.0) n = -n;
+  // For a heap against one side of the rim the line from its centroid to the pan centre is its
+  // axis of symmetry (exactly so for a circular segment): n along it, t across.
+  const Eigen::Vector2d n = -c.normalized();
+  const Eigen::Vector2d t(-n.y(), n.x());
   // Strips of width d along t; the surface point of each is the bead furthest along n.
   std::map<long, std::pair<int, double>> strips;  // strip -> (beads, max h)
   for (const auto& q : p) {

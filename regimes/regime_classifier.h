@@ -25,9 +25,12 @@
 //                       first two conditions only; ballistic_checked tells which).
 //  surface_angle_deg    the free surface of the bed's projection on the base plane, fitted: the
 //                       contact-carrying beads of B (touching something: flyers do not bend the
-//                       outline) projected to p; t, n = the major and minor principal axes of
-//                       their covariance about the centroid c, n pointing away from the rim side
-//                       (n . c < 0); strips of width d along t; in each strip with >= 3 beads the
+//                       outline) projected to p, their centroid c; n = -c / |c| (from the rim
+//                       side towards the pan centre: the axis of symmetry of a circular segment,
+//                       and unlike a principal axis it cannot swap with the other one when the
+//                       heap is as tall as it is wide), t = n turned by -90 deg; a heap whose
+//                       centroid is within R / 4 of the centre has no surface (e.g. a ring);
+//                       strips of width d along t; in each strip with >= 3 beads the
 //                       surface point h = the largest n . (p - c); the strips whose surface point
 //                       is more than 2 d inside the rim (the free surface, not the bed's contact
 //                       with the rim) are fitted by least squares h = a + b u + c2 u^2 (u = t .
