@@ -4,8 +4,12 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -103,8 +107,12 @@ std::size_t editDistance(const std::string& a, const std::string& b) {
 
 std::string formatValue(const CaseValue& v) {
   if (const double* d = std::get_if<double>(&v)) {
+    // The fewest digits that read back as the same double (a resumed run reads case.toml).
     char buf[64];
-    std::snprintf(buf, sizeof buf, "%.10g", *d);
+    for (const int digits : {10, 15, 16, 17}) {
+      std::snprintf(buf, sizeof buf, "%.*g", digits, *d);
+      if (std::strtod(buf, nullptr) == *d) break;
+    }
     std::string s = buf;
     if (s.find_first_of(".eEin") == std::string::npos) s += ".0";
     return s;
@@ -223,12 +231,24 @@ void CaseConfig::setFromText(const std::string& key, const std::string& text) {
 }
 
 void CaseConfig::loadFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in || std::filesystem::is_directory(path))
+    throw InputError("case file " + path.string() + ": cannot be read: " +
+                     (in ? std::string("it is a directory") : std::strerror(errno)));
+  std::ostringstream contents;
+  contents << in.rdbuf();
+  if (in.bad()) throw InputError("case file " + path.string() + ": read error");
+  loadText(contents.str(), path.string());
+}
+
+void CaseConfig::loadText(std::string_view text, std::string_view name) {
+  const std::string file(name);
   toml::table table;
   try {
-    table = toml::parse_file(path.string());
+    table = toml::parse(text, file);
   } catch (const toml::parse_error& e) {
     std::ostringstream msg;
-    msg << "case file " << path.string();
+    msg << "case file " << file;
     if (e.source().begin.line > 0)
       msg << ":" << e.source().begin.line << ":" << e.source().begin.column;
     msg << ": " << e.description();
@@ -238,7 +258,7 @@ void CaseConfig::loadFile(const std::filesystem::path& path) {
     const std::string section(sectionKey.str());
     const toml::table* inner = node.as_table();
     if (!inner) {
-      throw InputError("case file " + path.string() + ": '" + section + "' must be a [section]; " +
+      throw InputError("case file " + file + ": '" + section + "' must be a [section]; " +
                        (suggestKey(section).empty()
                             ? std::string("see discsim run --help")
                             : "did you mean '" + suggestKey(section) + "'?"));
@@ -257,7 +277,7 @@ void CaseConfig::loadFile(const std::filesystem::path& path) {
         else
           throw InputError(key + " has an unsupported type");
       } catch (const InputError& e) {
-        throw InputError("case file " + path.string() + ": " + e.what());
+        throw InputError("case file " + file + ": " + e.what());
       }
     }
   }

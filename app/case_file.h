@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <string_view>
 #include <variant>
 #include <vector>
 
@@ -40,6 +41,9 @@ class CaseConfig {
   /// Reads a TOML case file over the current values; throws InputError (unknown key with a
   /// "did you mean", wrong type, out of range, unreadable or malformed file).
   void loadFile(const std::filesystem::path& path);
+  /// Reads TOML case text over the current values, as loadFile does for a file's contents;
+  /// `name` (the file name) prefixes the messages. Throws InputError.
+  void loadText(std::string_view text, std::string_view name);
   /// Sets one key from text ("run.speed_rpm", "30"); throws InputError.
   void setFromText(const std::string& key, const std::string& text);
   void set(const std::string& key, const CaseValue& value);
@@ -56,6 +60,8 @@ class CaseConfig {
   std::string toToml() const;
   /// The SI case for the simulator (validates first).
   DiscCase toDiscCase() const;
+  /// The same value for every key (numbers bit for bit).
+  bool operator==(const CaseConfig&) const = default;
 
  private:
   std::map<std::string, CaseValue> values_;

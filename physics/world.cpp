@@ -6,8 +6,10 @@
 #include <cmath>
 #include <cstring>
 #include <istream>
+#include <limits>
 #include <ostream>
 #include <stdexcept>
+#include <string>
 
 #include "physics/broadphase_bullet.h"
 #include "physics/thread_pool.h"
@@ -102,13 +104,34 @@ void writeVector(std::ostream& out, const std::vector<T>& v) {
             static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
 template <class T>
+void readVectorChunked(std::istream& in, std::vector<T>& v, std::uint64_t size) {
+  // In chunks, so that the memory taken follows the bytes the stream really holds, never a size
+  // field alone (a damaged file claiming 2^40 beads fails at its end, not in the allocator).
+  constexpr std::uint64_t kChunk = std::max<std::uint64_t>(1, (std::uint64_t{1} << 20) / sizeof(T));
+  v.clear();
+  while (v.size() < size) {
+    const std::size_t old = v.size();
+    v.resize(old + static_cast<std::size_t>(std::min<std::uint64_t>(kChunk, size - old)));
+    in.read(reinterpret_cast<char*>(v.data() + old),
+            static_cast<std::streamsize>((v.size() - old) * sizeof(T)));
+    if (!in) throw std::runtime_error("state file truncated");
+  }
+}
+/// A vector of any length (below 2^34 bytes).
+template <class T>
 void readVector(std::istream& in, std::vector<T>& v) {
   std::uint64_t size = 0;
   readRaw(in, size);
   if (size > (1ULL << 34) / sizeof(T)) throw std::runtime_error("state file corrupt (array size)");
-  v.resize(size);
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(size * sizeof(T)));
-  if (!in) throw std::runtime_error("state file truncated");
+  readVectorChunked(in, v, size);
+}
+/// A vector of exactly `expected` elements.
+template <class T>
+void readVector(std::istream& in, std::vector<T>& v, std::uint64_t expected, const char* what) {
+  std::uint64_t size = 0;
+  readRaw(in, size);
+  if (size != expected) throw std::runtime_error(std::string("state file corrupt (") + what + ")");
+  readVectorChunked(in, v, size);
 }
 }  // namespace
 
@@ -147,7 +170,8 @@ void World::saveState(std::ostream& out) const {
 }
 
 void World::loadState(std::istream& in) {
-  ParticleStore& p = particles_;
+  // Everything is read and checked before any of it replaces the world's state, so a refused
+  // stream leaves the world as it was.
   std::uint64_t magic = 0, n = 0, slots = 0;
   readRaw(in, magic);
   if (magic != kStateMagic) throw std::runtime_error("not a discsim state file");
@@ -155,51 +179,109 @@ void World::loadState(std::istream& in) {
   readRaw(in, slots);
   if (slots != wallSlots())
     throw std::runtime_error("state file was written for a different set of walls");
-  readVector(in, p.position);
-  readVector(in, p.velocity);
-  readVector(in, p.angularVelocity);
-  readVector(in, p.force);
-  readVector(in, p.torque);
-  readVector(in, p.radius);
-  readVector(in, p.mass);
-  readVector(in, p.invMass);
-  readVector(in, p.inertia);
-  readVector(in, p.invInertia);
-  readVector(in, p.rollingBudget);
-  readVector(in, p.lost);
-  readVector(in, neighbors_.rowStart);
-  readVector(in, neighbors_.partner);
-  readVector(in, neighbors_.history);
-  readVector(in, neighbors_.touching);
-  const bool emptyList = neighbors_.rowStart.empty() && neighbors_.partner.empty();
-  if ((!emptyList && (neighbors_.rowStart.size() != n + 1 ||
-                      neighbors_.rowStart.back() != static_cast<int>(neighbors_.partner.size()))) ||
-      neighbors_.history.size() != neighbors_.partner.size() ||
-      neighbors_.touching.size() != neighbors_.partner.size())
-    throw std::runtime_error("state file corrupt (neighbour list)");
-  for (const int j : neighbors_.partner)
-    if (j < 0 || static_cast<std::uint64_t>(j) >= n)
-      throw std::runtime_error("state file corrupt (neighbour list)");
-  if (!emptyList) neighbors_.buildColumns(static_cast<std::size_t>(n));
-  readVector(in, discBeads_);
-  for (const int b : discBeads_)
-    if (b < 0 || static_cast<std::uint64_t>(b) >= n)
-      throw std::runtime_error("state file corrupt (pan contacts)");
-  readVector(in, positionAtBuild_);
-  readVector(in, wallHistory_);
-  readVector(in, wallTouching_);
-  readRaw(in, maxDisplacement2_);
-  readRaw(in, settings_.gravity);
-  double spin = 0.0, omega = 0.0;
+  // Bead and pair indices are ints.
+  if (n >= static_cast<std::uint64_t>(std::numeric_limits<int>::max()) / (slots + 1))
+    throw std::runtime_error("state file corrupt (bead count)");
+  ParticleStore p;
+  readVector(in, p.position, n, "positions");
+  readVector(in, p.velocity, n, "velocities");
+  readVector(in, p.angularVelocity, n, "angular velocities");
+  readVector(in, p.force, n, "forces");
+  readVector(in, p.torque, n, "torques");
+  readVector(in, p.radius, n, "radii");
+  readVector(in, p.mass, n, "masses");
+  readVector(in, p.invMass, n, "masses");
+  readVector(in, p.inertia, n, "inertias");
+  readVector(in, p.invInertia, n, "inertias");
+  readVector(in, p.rollingBudget, n, "rolling budgets");
+  readVector(in, p.lost, n, "lost beads");
+  NeighborList list;
+  readVector(in, list.rowStart);
+  readVector(in, list.partner);
+  readVector(in, list.history, list.partner.size(), "neighbour list");
+  readVector(in, list.touching, list.partner.size(), "neighbour list");
+  std::vector<int> discBeads;
+  readVector(in, discBeads);
+  std::vector<Eigen::Vector3d> positionAtBuild;
+  readVector(in, positionAtBuild, n, "positions at the list build");
+  std::vector<ContactHistory> wallHistory;
+  std::vector<std::uint8_t> wallTouching;
+  readVector(in, wallHistory, n * slots, "wall contacts");
+  readVector(in, wallTouching, n * slots, "wall contacts");
+  double maxDisplacement2 = 0.0, spin = 0.0, omega = 0.0;
+  Eigen::Vector3d gravity;
+  StepDiagnostics diag;
+  std::uint8_t listValid = 0;
+  readRaw(in, maxDisplacement2);
+  readRaw(in, gravity);
   readRaw(in, spin);
   readRaw(in, omega);
-  readRaw(in, diag_);
-  std::uint8_t listValid = 0;
+  readRaw(in, diag);
   readRaw(in, listValid);
   readRaw(in, magic);
   if (magic != kStateMagic) throw std::runtime_error("state file corrupt (trailer)");
-  if (p.position.size() != n || wallTouching_.size() != n * slots)
-    throw std::runtime_error("state file corrupt (sizes)");
+
+  // The neighbour list: CSR rows 0 <= rowStart[i] <= rowStart[i+1] <= P, each row's partners
+  // increasing and above i (what rebuild writes and its merge relies on).
+  const std::size_t pairs = list.partner.size();
+  // (Empty only as saved by a world that never stepped, which has no beads.)
+  if (list.rowStart.size() != n + 1 && !(n == 0 && list.rowStart.empty() && pairs == 0))
+    throw std::runtime_error("state file corrupt (neighbour list)");
+  if (!list.rowStart.empty()) {
+    if (list.rowStart.front() != 0 || list.rowStart.back() != static_cast<long long>(pairs))
+      throw std::runtime_error("state file corrupt (neighbour list)");
+    for (std::size_t i = 0; i < n; ++i) {
+      const int begin = list.rowStart[i], end = list.rowStart[i + 1];
+      if (end < begin) throw std::runtime_error("state file corrupt (neighbour list)");
+      for (int k = begin; k < end; ++k) {
+        const int j = list.partner[static_cast<std::size_t>(k)];
+        if (j <= static_cast<int>(i) || static_cast<std::uint64_t>(j) >= n ||
+            (k > begin && j <= list.partner[static_cast<std::size_t>(k) - 1]))
+          throw std::runtime_error("state file corrupt (neighbour list)");
+      }
+    }
+  }
+  for (const std::uint8_t t : list.touching)
+    if (t > 1) throw std::runtime_error("state file corrupt (neighbour list)");
+  for (const int b : discBeads)
+    if (b < 0 || static_cast<std::uint64_t>(b) >= n)
+      throw std::runtime_error("state file corrupt (pan contacts)");
+  for (const std::uint8_t t : wallTouching)
+    if (t > 1) throw std::runtime_error("state file corrupt (wall contacts)");
+  // The beads: what a step leaves (a bead whose state is not finite, or that left the pan, is
+  // retired at the end of its step). Non-finite or absurd values would reach Bullet's
+  // broadphase, whose bounds and quantisation assume finite boxes.
+  auto finite = [](double x) { return std::isfinite(x); };
+  const double maxRadius = disc_ ? disc_->spec().radius : std::numeric_limits<double>::max();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.lost[i] > 1) throw std::runtime_error("state file corrupt (lost beads)");
+    if (!(p.radius[i] > 0.0 && p.radius[i] < maxRadius) || !finite(p.mass[i]) ||
+        !(p.invMass[i] >= 0.0) || !finite(p.invMass[i]) || !finite(p.inertia[i]) ||
+        !(p.invInertia[i] >= 0.0) || !finite(p.invInertia[i]) || !finite(p.rollingBudget[i]))
+      throw std::runtime_error("state file corrupt (bead properties)");
+    if (p.lost[i]) continue;
+    if (!p.position[i].allFinite() || !p.velocity[i].allFinite() ||
+        !p.angularVelocity[i].allFinite() || !positionAtBuild[i].allFinite())
+      throw std::runtime_error("state file corrupt (bead state not finite)");
+    if (disc_ && p.invMass[i] > 0.0 && !disc_->contains(p.position[i]))
+      throw std::runtime_error("state file corrupt (bead outside the pan)");
+  }
+  if (!gravity.allFinite() || !finite(spin) || !finite(omega) || !finite(maxDisplacement2))
+    throw std::runtime_error("state file corrupt (pan or gravity)");
+
+  particles_ = std::move(p);
+  neighbors_.rowStart = std::move(list.rowStart);
+  neighbors_.partner = std::move(list.partner);
+  neighbors_.history = std::move(list.history);
+  neighbors_.touching = std::move(list.touching);
+  neighbors_.buildColumns(static_cast<std::size_t>(n));
+  discBeads_ = std::move(discBeads);
+  positionAtBuild_ = std::move(positionAtBuild);
+  wallHistory_ = std::move(wallHistory);
+  wallTouching_ = std::move(wallTouching);
+  maxDisplacement2_ = maxDisplacement2;
+  settings_.gravity = gravity;
+  diag_ = diag;
   if (disc_) {
     disc_->setSpinAngle(spin);
     disc_->setAngularSpeed(omega);

@@ -11,7 +11,9 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
+#include <string>
 
 namespace discsim::render {
 namespace {
@@ -61,27 +63,73 @@ bool encode(const Image& image, const std::vector<TextChunk>& text,
   return ok;
 }
 
+/// A PNG in memory being read by libpng's classic interface.
+struct MemoryReader {
+  const std::uint8_t* data;
+  std::size_t size, offset;
+};
+void readFromMemory(png_structp png, png_bytep out, png_size_t length) {
+  auto* r = static_cast<MemoryReader*>(png_get_io_ptr(png));
+  if (length > r->size - r->offset) png_error(png, "unexpected end of data");
+  std::memcpy(out, r->data + r->offset, length);
+  r->offset += length;
+}
+/// libpng's default handlers print to stderr; the caller reports the failure instead.
+[[noreturn]] void failQuietly(png_structp png, png_const_charp) { png_longjmp(png, 1); }
+void warnNothing(png_structp, png_const_charp) {}
+
 /// The libpng calls of reading text chunks (no C++ object in this frame).
-bool readChunks(png_structp png, png_infop info, std::FILE* file, png_textp* chunks, int* n) {
+bool readChunks(png_structp png, png_infop info, MemoryReader* reader, png_textp* chunks, int* n) {
   if (setjmp(png_jmpbuf(png))) return false;
-  png_init_io(png, file);
+  png_set_read_fn(png, reader, readFromMemory);
   png_read_png(png, info, PNG_TRANSFORM_IDENTITY, nullptr);
   *n = png_get_text(png, info, chunks, nullptr);
   return true;
 }
 
-/// Reads the text chunks of `file` into `text`; false if it is not a PNG.
-bool readText(std::FILE* file, std::vector<TextChunk>* text) {
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+/// Reads the text chunks of the PNG in `reader` into `text`; false if it is not a PNG.
+bool readText(MemoryReader reader, std::vector<TextChunk>* text) {
+  png_structp png =
+      png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, failQuietly, warnNothing);
   if (!png) return false;
+  // Compressed text (zTXt, iTXt) inflates to at most this; discsim's own chunks are tiny.
+  png_set_chunk_malloc_max(png, 8u << 20);
   png_infop info = png_create_info_struct(png);
   png_textp chunks = nullptr;
   int n = 0;
-  const bool ok = info && readChunks(png, info, file, &chunks, &n);
+  const bool ok = info && readChunks(png, info, &reader, &chunks, &n);
   for (int i = 0; ok && i < n; ++i)
     text->emplace_back(chunks[i].key, chunks[i].text ? chunks[i].text : "");
   png_destroy_read_struct(&png, &info, nullptr);
   return ok;
+}
+
+/// Whether every chunk of the PNG at `data` fits in its `size` bytes. libpng allocates a chunk's
+/// declared length before reading it, so a damaged length must be refused first.
+bool chunksFit(const std::uint8_t* data, std::size_t size) {
+  std::size_t at = 8;  // after the signature
+  while (at + 12 <= size) {
+    const std::uint64_t length =
+        (std::uint64_t{data[at]} << 24) | (data[at + 1] << 16) | (data[at + 2] << 8) | data[at + 3];
+    if (length > size - at - 12) return false;
+    if (std::memcmp(data + at + 4, "IEND", 4) == 0) return true;
+    at += 12 + static_cast<std::size_t>(length);
+  }
+  return true;  // what is left is too short for a chunk: libpng decides
+}
+
+/// Bytes of the image data before compression (filter bytes included, not interlaced) from the
+/// IHDR chunk, which libpng has checked to be first: a lower bound on what the IDAT chunks must
+/// inflate to.
+std::uint64_t rawBytes(const std::uint8_t* data, std::size_t size, const png_image& pi) {
+  if (size < 26) return 0;
+  const std::uint64_t depth = data[24];
+  const std::uint8_t colorType = data[25];
+  const std::uint64_t channels = colorType == PNG_COLOR_TYPE_RGB          ? 3
+                                 : colorType == PNG_COLOR_TYPE_GRAY_ALPHA ? 2
+                                 : colorType == PNG_COLOR_TYPE_RGB_ALPHA  ? 4
+                                                                          : 1;
+  return std::uint64_t{pi.height} * (1 + (std::uint64_t{pi.width} * depth * channels + 7) / 8);
 }
 
 }  // namespace
@@ -122,23 +170,44 @@ void writePng(const fs::path& path, const Image& image, const std::vector<TextCh
 }
 
 Image readPng(const fs::path& path, std::vector<TextChunk>* text) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in || fs::is_directory(path))
+    throw std::runtime_error("cannot read " + path.string() + ": " +
+                             (in ? std::string("it is a directory") : std::strerror(errno)));
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
+  if (in.bad()) throw std::runtime_error("cannot read " + path.string() + ": read error");
+  return readPngBytes(bytes.data(), bytes.size(), text, path.string());
+}
+
+Image readPngBytes(const std::uint8_t* data, std::size_t size, std::vector<TextChunk>* text,
+                   const std::string& name) {
   png_image pi;
   std::memset(&pi, 0, sizeof pi);
   pi.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(&pi, path.c_str()))
-    throw std::runtime_error("cannot read " + path.string() + ": " + pi.message);
+  if (!chunksFit(data, size))
+    throw std::runtime_error("cannot read " + name + ": a chunk is longer than the file");
+  if (!png_image_begin_read_from_memory(&pi, data, size))
+    throw std::runtime_error("cannot read " + name + ": " + pi.message);
+  // Deflate inflates at most 1032:1, so data that short cannot hold the image its header declares
+  // (the allocation below must not follow a size field of a damaged or hostile file).
+  const std::uint64_t pixels = std::uint64_t{pi.width} * pi.height;
+  if (pixels > kMaxPngPixels || rawBytes(data, size, pi) > 1032 * std::uint64_t{size} + 4096) {
+    png_image_free(&pi);
+    throw std::runtime_error("cannot read " + name + ": " + std::to_string(pi.width) + " x " +
+                             std::to_string(pi.height) + " pixels " +
+                             (pixels > kMaxPngPixels
+                                  ? "is above the limit of 2^28"
+                                  : "do not fit in " + std::to_string(size) + " bytes"));
+  }
   pi.format = PNG_FORMAT_RGBA;
   Image image(static_cast<int>(pi.width), static_cast<int>(pi.height));
   if (!png_image_finish_read(&pi, nullptr, image.rgba.data(), 0, nullptr)) {
     png_image_free(&pi);
-    throw std::runtime_error("cannot read " + path.string() + ": " + pi.message);
+    throw std::runtime_error("cannot read " + name + ": " + pi.message);
   }
-  if (text) {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    const bool ok = f && readText(f, text);
-    if (f) std::fclose(f);
-    if (!ok) throw std::runtime_error("cannot read the text chunks of " + path.string());
-  }
+  if (text && !readText(MemoryReader{data, size, 0}, text))
+    throw std::runtime_error("cannot read the text chunks of " + name);
   return image;
 }
 

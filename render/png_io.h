@@ -2,6 +2,7 @@
 // RGBA images and PNG files (libpng), with text chunks for the case parameters and the time.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -32,8 +33,15 @@ using TextChunk = std::pair<std::string, std::string>;
 void writePng(const std::filesystem::path& path, const Image& image,
               const std::vector<TextChunk>& text = {});
 
+/// The largest image readPng accepts (width * height): 2^28 pixels, 1 GiB of RGBA.
+inline constexpr std::uint64_t kMaxPngPixels = std::uint64_t{1} << 28;
+
 /// Reads any PNG as 8-bit RGBA (and its text chunks into `text` if not null). Throws
-/// std::runtime_error naming the path if it is not a readable PNG.
+/// std::runtime_error naming the path if it is not a readable PNG, or if its header declares more
+/// pixels than kMaxPngPixels or than its compressed data could hold.
 Image readPng(const std::filesystem::path& path, std::vector<TextChunk>* text = nullptr);
+/// readPng of the `size` bytes at `data` (a PNG file's contents); `name` goes into the messages.
+Image readPngBytes(const std::uint8_t* data, std::size_t size,
+                   std::vector<TextChunk>* text = nullptr, const std::string& name = "PNG data");
 
 }  // namespace discsim::render
