@@ -15,6 +15,8 @@ string(REPLACE "-O2" "-O3" CMAKE_CXX_FLAGS_RELWITHDEBINFO "${CMAKE_CXX_FLAGS_REL
 option(DISCSIM_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(DISCSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DISCSIM_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
+option(DISCSIM_FUZZ "libFuzzer targets in fuzz/ with ASan and UBSan (clang only; scripts/fuzz.sh)"
+       OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # sqrt needs no errno: without this GCC checks every square root's argument and branches to libm.
@@ -31,6 +33,15 @@ if(DISCSIM_SANITIZE)
 endif()
 if(DISCSIM_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(DISCSIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DISCSIM_FUZZ needs clang (libFuzzer): CC=clang CXX=clang++ cmake ...")
+  endif()
+  # Coverage instrumentation and the sanitizers on every library; fuzz/ links libFuzzer itself.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(PkgConfig REQUIRED)
@@ -122,4 +133,7 @@ target_link_libraries(bench_render PRIVATE discsim_app)
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+if(DISCSIM_FUZZ)
+  add_subdirectory(fuzz)
 endif()

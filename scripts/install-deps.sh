@@ -17,6 +17,7 @@ packages=(
   libosmesa6-dev     # render/: headless OpenGL 3.3 core (OSMesa on Mesa's llvmpipe), no display or GPU
   libcairo2-dev      # render/overlay: colour bars, legends, captions and sheets of images
   libboost-math-dev  # doe: t and F distributions of the response-surface fits (Boost.Math)
+  clang libclang-rt-14-dev  # scripts/fuzz.sh: the libFuzzer targets of fuzz/ (clang, libFuzzer runtime)
 )
 missing=()
 for p in "${packages[@]}"; do
