@@ -18,6 +18,7 @@ packages=(
   libcairo2-dev      # render/overlay: colour bars, legends, captions and sheets of images
   libboost-math-dev  # doe: t and F distributions of the response-surface fits (Boost.Math)
   libopencv-imgproc-dev libopencv-imgcodecs-dev  # regimes/: classify and compare images (OpenCV 4: thresholds, morphology, contours, Hough circles; PNG/JPEG)
+  clang libclang-rt-14-dev  # scripts/fuzz.sh: the libFuzzer targets of fuzz/ (clang, libFuzzer runtime)
 )
 missing=()
 for p in "${packages[@]}"; do
