@@ -59,10 +59,12 @@ add_library(discsim_physics STATIC
   physics/thread_pool.cpp
   physics/world.cpp
   physics/disc_setup.cpp
-  physics/calibration.cpp)
+  physics/calibration.cpp
+  physics/health_check.cpp)
 target_link_libraries(discsim_physics PUBLIC discsim_contact PRIVATE PkgConfig::BULLET Threads::Threads)
 
 find_package(tomlplusplus REQUIRED)
+find_package(ZLIB REQUIRED)  # CRC-32 of the checkpoints
 find_package(nlohmann_json 3.10 REQUIRED)
 
 # regimes: analysis of simulation state and images (reads state, never the integrator).
@@ -100,7 +102,7 @@ list(REMOVE_ITEM APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
 add_library(discsim_app STATIC ${APP_SOURCES})
 target_include_directories(discsim_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(discsim_app PUBLIC discsim_regimes discsim_physics discsim_render discsim_plot CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_link_libraries(discsim_app PUBLIC tomlplusplus::tomlplusplus)
+target_link_libraries(discsim_app PUBLIC tomlplusplus::tomlplusplus PRIVATE ZLIB::ZLIB)
 
 # doe: designs of experiments, campaigns (local and Slurm), response-surface fits, reports.
 find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only): t and F distributions

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <ostream>
@@ -15,7 +16,9 @@
 #include <sstream>
 
 #include "atomic_file.h"
+#include "checkpoint.h"
 #include "contact_model/registry.h"
+#include "physics/health_check.h"
 #include "physics/thread_pool.h"
 #include "regimes/departure_angle.h"
 #include "regimes/velocity_profile.h"
@@ -36,77 +39,11 @@ fs::path partialDir(const fs::path& out) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr std::uint64_t kCheckpointMagic = 0x316b63705344ULL;  // "DSpck1"
 
-/// Everything of the driver that a checkpoint must restore besides the World.
-struct RunState {
-  long spinStep = 0;        ///< steps done with the pan spinning
-  double settleTime = 0.0;  ///< (unit: s)
-  double spinStart = 0.0;   ///< world time when the pan started (unit: s)
-  double fcMax = 0.0;       ///< largest pp contact force so far (unit: N)
-  double fcMaxTime = 0.0;   ///< its time since the pan started (unit: s)
-  Eigen::Vector3d fcMaxPoint = Eigen::Vector3d::Zero();  ///< its contact point (unit: m)
-  double fcMaxWall = 0.0;                                ///< largest pw contact force (unit: N)
-  long windowSamples = 0;                                ///< snapshots appended to samples.bin
-  std::uint64_t timeseriesBytes = 0;
-  std::uint64_t samplesBytes = 0;
-  double wallSecondsBefore = 0.0;  ///< wall time of earlier sessions of this run (unit: s)
-  long snapshots = 0;
-  std::vector<BlockSample> blocks;
+/// A health check fired during settling (thrown out of settleBed's per-step hook).
+struct NumericalFailure {
+  HealthReport report;
 };
-
-template <class T>
-void put(std::ostream& out, const T& v) {
-  out.write(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-template <class T>
-void get(std::istream& in, T& v) {
-  in.read(reinterpret_cast<char*>(&v), sizeof(T));
-  if (!in) throw std::runtime_error("checkpoint truncated");
-}
-
-void saveRunState(std::ostream& out, const RunState& s) {
-  put(out, kCheckpointMagic);
-  put(out, s.spinStep);
-  put(out, s.settleTime);
-  put(out, s.spinStart);
-  put(out, s.fcMax);
-  put(out, s.fcMaxTime);
-  put(out, s.fcMaxPoint);
-  put(out, s.fcMaxWall);
-  put(out, s.windowSamples);
-  put(out, s.timeseriesBytes);
-  put(out, s.samplesBytes);
-  put(out, s.wallSecondsBefore);
-  put(out, s.snapshots);
-  put(out, static_cast<std::uint64_t>(s.blocks.size()));
-  out.write(reinterpret_cast<const char*>(s.blocks.data()),
-            static_cast<std::streamsize>(s.blocks.size() * sizeof(BlockSample)));
-}
-
-void loadRunState(std::istream& in, RunState& s) {
-  std::uint64_t magic = 0, blocks = 0;
-  get(in, magic);
-  if (magic != kCheckpointMagic) throw std::runtime_error("not a discsim checkpoint");
-  get(in, s.spinStep);
-  get(in, s.settleTime);
-  get(in, s.spinStart);
-  get(in, s.fcMax);
-  get(in, s.fcMaxTime);
-  get(in, s.fcMaxPoint);
-  get(in, s.fcMaxWall);
-  get(in, s.windowSamples);
-  get(in, s.timeseriesBytes);
-  get(in, s.samplesBytes);
-  get(in, s.wallSecondsBefore);
-  get(in, s.snapshots);
-  get(in, blocks);
-  if (blocks > (1u << 28)) throw std::runtime_error("checkpoint corrupt");
-  s.blocks.resize(blocks);
-  in.read(reinterpret_cast<char*>(s.blocks.data()),
-          static_cast<std::streamsize>(blocks * sizeof(BlockSample)));
-  if (!in) throw std::runtime_error("checkpoint truncated");
-}
 
 /// Console and log.txt at once.
 class Log {
@@ -218,6 +155,7 @@ int runCase(const RunRequest& request, std::ostream& console) {
   const fs::path out = request.out;
   const fs::path work = partialDir(out);
   const fs::path checkpointFile = work / "checkpoint.bin";
+  const fs::path previousFile = work / "checkpoint.prev.bin";
 
   // Where the run lives, and what it resumes.
   bool resumed = false;
@@ -229,7 +167,17 @@ int runCase(const RunRequest& request, std::ostream& console) {
                        (work / "case.toml").string() + " not found)");
     config = CaseConfig();
     config.loadFile(work / "case.toml");
-    resumed = fs::exists(checkpointFile);
+    resumed = fs::exists(checkpointFile) || fs::exists(previousFile);
+    if (!resumed && fs::exists(work / "summary.json")) {
+      // Killed after the last outputs were written and the checkpoints removed, before the
+      // rename: everything is there (the checkpoints go only after the images and plots).
+      fs::remove(work / "samples.bin");
+      fs::rename(work, out);
+      console << "the run had finished before it was stopped; results in " << out.string() << "/\n";
+      std::ifstream in(out / "summary.json");
+      const nlohmann::json j = nlohmann::json::parse(in);
+      return j.value("beads_lost", 0) > 0 || j.value("non_finite", 0) > 0 ? 1 : 0;
+    }
   } else {
     if (fs::exists(out)) throw InputError("output directory " + out.string() + " already exists");
     if (fs::exists(work))
@@ -244,6 +192,15 @@ int runCase(const RunRequest& request, std::ostream& console) {
     writeFileAtomically(work / "case.toml", [&](std::ostream& o) { o << config.toToml(); });
   }
   Log log(console, work / "log.txt", resumed);
+  // A numerical guard fired: the diagnostic goes to the log and to stderr, the directory stays
+  // OUT.partial (no summary.json) and the exit code is kExitNumericalFailure.
+  auto numericalFailure = [&](const HealthReport& r, const char* phase) {
+    const std::string text = r.message + " (while " + phase + ")";
+    log("error: " + text);
+    if (&console != &std::cerr) std::cerr << "discsim: error: " << text << "\n";
+    log(format("run stopped: %s is left unfinished, without summary.json", work.c_str()));
+    return kExitNumericalFailure;
+  };
 
   const double dt = c.world.timeStep;
   const double spinTime = config.number("run.time_s");
@@ -268,13 +225,59 @@ int runCase(const RunRequest& request, std::ostream& console) {
   auto snapshotName = [](long k) { return format("vtu/snapshot_%05ld.vtu", k); };
 
   if (resumed) {
-    std::ifstream in(checkpointFile, std::ios::binary);
-    loadRunState(in, state);
-    world->loadState(in);
+    // The newest good checkpoint: checkpoint.bin, else the one before it. A candidate is good when
+    // its container verifies (checksum), its payload loads and the outputs it continues are at
+    // least as long as it recorded (they are cut back to those sizes).
+    std::vector<std::string> refused;
+    fs::path used;
+    for (const fs::path& file : {checkpointFile, previousFile}) {
+      if (!fs::exists(file)) continue;
+      if (!refused.empty()) world = makeDiscWorld(c);  // a failed load may have changed it
+      RunState candidate;
+      try {
+        readCheckpointFile(file, candidate, *world);
+        if (static_cast<long>(world->particles().size()) != beads)
+          throw CheckpointError(file.string() + ": holds " +
+                                std::to_string(world->particles().size()) +
+                                " beads, the case has " + std::to_string(beads));
+        auto fits = [&](const char* name, std::uint64_t bytes) {
+          const fs::path f = work / name;
+          const std::uint64_t size = fs::exists(f) ? fs::file_size(f) : 0;
+          if (size < bytes)
+            throw CheckpointError(file.string() + ": continues " + name + " at " +
+                                  std::to_string(bytes) + " bytes, but the file holds " +
+                                  std::to_string(size));
+        };
+        fits("timeseries.csv", candidate.timeseriesBytes);
+        fits("samples.bin", candidate.samplesBytes);
+        state = std::move(candidate);
+        used = file;
+        break;
+      } catch (const CheckpointError& e) {
+        refused.push_back(e.what());
+        log(std::string("warning: checkpoint refused: ") + e.what());
+        if (&console != &std::cerr)
+          std::cerr << "discsim: warning: checkpoint refused: " << e.what() << "\n";
+      }
+    }
+    if (used.empty()) {
+      std::string why;
+      for (const auto& r : refused) why += "\n  " + r;
+      throw InputError("cannot resume " + out.string() + ": no good checkpoint in " +
+                       work.string() + why + "\nremove " + work.string() +
+                       " to run the case again from the start");
+    }
+    if (used == previousFile) {
+      // The bad newer one is kept aside; the good one becomes checkpoint.bin, so that the next
+      // rotation never moves a bad file over it.
+      if (fs::exists(checkpointFile)) fs::rename(checkpointFile, work / "checkpoint.bad.bin");
+      fs::rename(previousFile, checkpointFile);
+      log("fell back to the previous checkpoint (now " + checkpointFile.string() + ")");
+    }
     fs::resize_file(work / "timeseries.csv", state.timeseriesBytes);
     if (fs::exists(work / "samples.bin")) fs::resize_file(work / "samples.bin", state.samplesBytes);
-    log(format("resumed from %s at t = %.4f s (%ld of %ld spinning steps done)",
-               checkpointFile.c_str(), world->time(), state.spinStep, totalSteps));
+    log(format("resumed from %s at t = %.4f s (%ld of %ld spinning steps done)", used.c_str(),
+               world->time(), state.spinStep, totalSteps));
   } else {
     log(format("discsim run -> %s", out.c_str()));
     log(format("case: FD %g %%, AI %g deg, RS %g rpm, %g s spinning (window %g s), rolling %s",
@@ -288,8 +291,17 @@ int runCase(const RunRequest& request, std::ostream& console) {
     std::ofstream series(work / "timeseries.csv", std::ios::trunc);
     series << kTimeseriesHeader;
     log("settling with the pan at rest...");
-    state.settleTime =
-        settleBed(*world, c, [&](const World& w) { series << timeseriesRow(w, "settle"); });
+    HealthCheck settleHealth(*world, c.spinSpeed);
+    try {
+      state.settleTime = settleBed(
+          *world, c, [&](const World& w) { series << timeseriesRow(w, "settle"); },
+          [&](const World& w) {
+            if (HealthReport r = settleHealth.check(w)) throw NumericalFailure{std::move(r)};
+          });
+    } catch (const NumericalFailure& f) {
+      series << timeseriesRow(*world, "settle");
+      return numericalFailure(f.report, "settling");
+    }
     const StepDiagnostics& d = world->diagnostics();
     log(
         format("settled in %.2f s: KE %.3e J, %.2f pp contacts per bead, candidate pairs %.2f per "
@@ -332,10 +344,16 @@ int runCase(const RunRequest& request, std::ostream& console) {
   double nextProgress = 1.0;  // the first line once the rate means something
   const long stepsAtStart = state.spinStep;
   int exitCode = 0;
+  HealthCheck health(*world, c.spinSpeed);
 
   for (long& k = state.spinStep; k < totalSteps;) {
     world->step();
     ++k;
+    if (request.afterSpinStep) request.afterSpinStep(*world, k);
+    if (HealthReport r = health.check(*world)) {
+      series << timeseriesRow(*world, "spin");
+      return numericalFailure(r, "spinning");
+    }
     const StepDiagnostics& d = world->diagnostics();
     if (d.maxForcePP > state.fcMax) {
       state.fcMax = d.maxForcePP;
@@ -372,10 +390,10 @@ int runCase(const RunRequest& request, std::ostream& console) {
       state.samplesBytes = static_cast<std::uint64_t>(fs::file_size(work / "samples.bin"));
       const double wallSoFar = state.wallSecondsBefore;
       state.wallSecondsBefore = wallSoFar + wallNow();
-      writeFileAtomically(checkpointFile, [&](std::ostream& o) {
-        saveRunState(o, state);
-        world->saveState(o);
-      });
+      // The last one is kept as checkpoint.prev.bin until the new one is complete.
+      if (fs::exists(checkpointFile)) fs::rename(checkpointFile, previousFile);
+      writeFileAtomically(checkpointFile,
+                          [&](std::ostream& o) { writeCheckpoint(o, state, *world); });
       state.wallSecondsBefore = wallSoFar;
     }
     const double wall = wallNow();
@@ -488,8 +506,12 @@ int runCase(const RunRequest& request, std::ostream& console) {
     log(format("images and plots: %s (%.2f s)", names.empty() ? "none" : names.c_str(),
                std::chrono::duration<double>(Clock::now() - imagesStart).count()));
   }
-  fs::remove(work / "samples.bin");
+  // Checkpoints first: a run killed from here on is complete (see the resume above); samples.bin
+  // must outlive them, a resume from the last checkpoint reads it.
   fs::remove(checkpointFile);
+  fs::remove(previousFile);
+  fs::remove(work / "checkpoint.bad.bin");
+  fs::remove(work / "samples.bin");
 
   log(format("contacts per bead %.3f (coordination number %.3f), steady state at %s s",
              contactsPerBead, 2 * contactsPerBead,

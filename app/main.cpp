@@ -124,7 +124,16 @@ int main(int argc, char** argv) {
   run->footer(
       "\n" + discsim::caseKeyHelp() +
       "\nExamples:\n  discsim run\n  discsim run assets/cases/study-centre.toml --rs 30 --time 30 "
-      "--out runs/centre-30rpm\n  discsim run --resume runs/centre-30rpm\n");
+      "--out runs/centre-30rpm\n  discsim run --resume runs/centre-30rpm\n"
+      "\nExit codes:\n"
+      "  0  complete and healthy: OUT/ holds summary.json and the rest\n"
+      "  1  complete, but beads were lost over the lip (or an unexpected failure)\n"
+      "  2  bad input; or --resume found no good checkpoint (each refused file is named with what\n"
+      "     is wrong; a bad checkpoint.bin falls back to checkpoint.prev.bin by itself)\n"
+      "  4  numerical failure: NaN, a bead escaping through the base or rim, kinetic energy above\n"
+      "     its physical bound or an overlap above 20 % d stopped the run at once; the diagnostic\n"
+      "     (bead, position, velocity, contact, time step against its limits) is in\n"
+      "     OUT.partial/log.txt and on stderr, and OUT.partial has no summary.json\n");
 
   // calibrate
   CaseOptions calCase;

@@ -245,7 +245,8 @@ RunStatus runStatus(const Campaign& c, const Run& r) {
     ::close(fd);
   }
   if (fs::exists(out.string() + ".failed")) return RunStatus::Failed;
-  if (fs::exists(partial / "checkpoint.bin")) return RunStatus::Checkpointed;
+  if (fs::exists(partial / "checkpoint.bin") || fs::exists(partial / "checkpoint.prev.bin"))
+    return RunStatus::Checkpointed;
   if (fs::exists(partial)) return RunStatus::Started;
   return RunStatus::Pending;
 }

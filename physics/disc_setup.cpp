@@ -19,8 +19,8 @@ std::unique_ptr<World> makeDiscWorld(const DiscCase& c) {
   return world;
 }
 
-double settleBed(World& world, const DiscCase& c,
-                 const std::function<void(const World&)>& progress) {
+double settleBed(World& world, const DiscCase& c, const std::function<void(const World&)>& progress,
+                 const std::function<void(const World&)>& afterStep) {
   world.disc()->setAngularSpeed(0.0);
   const double window = 0.05;
   const long stepsPerWindow = std::max(1L, std::lround(window / c.world.timeStep));
@@ -30,6 +30,7 @@ double settleBed(World& world, const DiscCase& c,
     double peak = 0.0;
     for (long s = 0; s < stepsPerWindow; ++s) {
       world.step();
+      if (afterStep) afterStep(world);
       peak = std::max(peak, world.diagnostics().kineticEnergy / n);
     }
     if (progress) progress(world);

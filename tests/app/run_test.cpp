@@ -138,7 +138,9 @@ TEST(DiscRun, KilledAndResumedRunGivesTheUninterruptedSummary) {
   (void)k;
   ASSERT_TRUE(fs::exists(killed.string() + ".partial")) << "the run finished before it was killed";
   ASSERT_FALSE(fs::exists(killed / "summary.json"));
-  ASSERT_TRUE(fs::exists(fs::path(killed.string() + ".partial") / "checkpoint.bin"));
+  // Killed between the rotation and the new checkpoint's rename, only the previous one is there.
+  ASSERT_TRUE(fs::exists(fs::path(killed.string() + ".partial") / "checkpoint.bin") ||
+              fs::exists(fs::path(killed.string() + ".partial") / "checkpoint.prev.bin"));
   const Result resumed = discsim("run --resume " + killed.string() + " --no-progress");
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resumed from"), std::string::npos) << resumed.output;
