@@ -161,7 +161,7 @@ int regimeMap(const RegimeMapOptions& o, std::ostream& out) {
       map.pointLabels.push_back(std::isfinite(r.departure) ? fmt("%.0f°", r.departure) : "-");
       aiMin = std::min(aiMin, r.ai), aiMax = std::max(aiMax, r.ai), rsMax = std::max(rsMax, r.rs);
     }
-    const double lo = std::max(5.0, aiMin - 8.0), hi = std::min(85.0, aiMax + 8.0);
+    const double lo = std::max(5.0, aiMin - 25.0), hi = std::min(85.0, aiMax + 25.0);
     for (double fr : {1e-3, 1e-2, 0.1, 1.0}) {
       plot::Series s;
       s.label = "Fr = " + fmt("%g", fr);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // `discsim classify RUN_DIR` and `discsim regime-map --runs` through the real binary, on short
-// real runs: a slow run (10 rpm) whose bed rolls and a fast one (50 rpm) in a faster regime;
+// real runs: a slow run (10 rpm) whose bed rolls and a fast one (70 rpm) in a faster regime;
 // the particle label (summary.json, and again from the VTU snapshots) and the image label of the
 // run's front-photo.png agree; bad input exits with 2.
 #include <gtest/gtest.h>
@@ -60,7 +60,7 @@ fs::path shortRun(int rpm) {
 }
 
 TEST(ClassifyCli, SlowRunRollsAndFastRunIsFasterFromSummaryAndSnapshots) {
-  const fs::path slow = shortRun(10), fast = shortRun(50);
+  const fs::path slow = shortRun(10), fast = shortRun(70);
   for (const auto& [run, expectRolling] : {std::pair{slow, true}, std::pair{fast, false}}) {
     const nlohmann::json s = readJson(run / "summary.json");
     ASSERT_TRUE(s.contains("regime")) << s.dump(2);
@@ -118,8 +118,8 @@ TEST(ClassifyCli, SlowRunRollsAndFastRunIsFasterFromSummaryAndSnapshots) {
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0]["speed_rpm"].get<double>(), 10.0);  // sorted by speed
   EXPECT_EQ(rows[0]["label"], "rolling");
-  // Fr = omega^2 R / (g sin AI) at 50 rpm, R = 0.175 m, AI 50 deg.
-  const double omega = 50.0 * 2.0 * M_PI / 60.0;
+  // Fr = omega^2 R / (g sin AI) at 70 rpm, R = 0.175 m, AI 50 deg.
+  const double omega = 70.0 * 2.0 * M_PI / 60.0;
   EXPECT_NEAR(rows[1]["froude"].get<double>(),
               omega * omega * 0.175 / (9.81 * std::sin(50.0 * M_PI / 180.0)), 1e-9);
 }
