@@ -141,8 +141,6 @@ int regimeMap(const RegimeMapOptions& o, std::ostream& out) {
   });
 
   // The map: one image per fill degree (regime-map.png for the first).
-  std::vector<std::string> names;
-  for (FlowRegime r : kAllRegimes) names.emplace_back(regimeName(r));
   std::set<double> fills;
   for (const Row& r : rows) fills.insert(r.fd);
   std::vector<std::string> written;
@@ -151,17 +149,25 @@ int regimeMap(const RegimeMapOptions& o, std::ostream& out) {
     map.title = "Flow regime, FD " + fmt("%g", fd) + " % (label under each point: departure angle)";
     map.xlabel = "rotational speed RS (rpm)";
     map.ylabel = "inclination AI (deg)";
-    map.categoryNames = names;
+    // The legend lists the regimes this map shows, in the order of increasing speed.
+    std::set<int> shown;
+    for (const Row& r : rows)
+      if (r.fd == fd) shown.insert(regimeOrder(r.regime));
+    std::map<int, int> index;
+    for (int k : shown) {
+      index[k] = static_cast<int>(map.categoryNames.size());
+      map.categoryNames.emplace_back(regimeName(kAllRegimes[static_cast<std::size_t>(k)]));
+    }
     double aiMin = 90, aiMax = 0, rsMax = 0;
     for (const Row& r : rows) {
       if (r.fd != fd) continue;
       map.x.push_back(r.rs);
       map.y.push_back(r.ai);
-      map.category.push_back(regimeOrder(r.regime));
+      map.category.push_back(index[regimeOrder(r.regime)]);
       map.pointLabels.push_back(std::isfinite(r.departure) ? fmt("%.0f°", r.departure) : "-");
       aiMin = std::min(aiMin, r.ai), aiMax = std::max(aiMax, r.ai), rsMax = std::max(rsMax, r.rs);
     }
-    const double lo = std::max(5.0, aiMin - 25.0), hi = std::min(85.0, aiMax + 25.0);
+    const double lo = std::max(5.0, aiMin - 40.0), hi = std::min(85.0, aiMax + 40.0);
     for (double fr : {1e-3, 1e-2, 0.1, 1.0}) {
       plot::Series s;
       s.label = "Fr = " + fmt("%g", fr);
