@@ -105,7 +105,6 @@ RegimeLabel classifyRegime(const RegimeFeatures& f, const RegimeThresholds& t) {
   label.regime = FlowRegime::Rolling;
   double margin = std::numeric_limits<double>::infinity();
   FlowRegime runnerUp = FlowRegime::Rolling;
-  std::size_t decided = std::size(rules);
   for (std::size_t i = 0; i < std::size(rules); ++i) {
     const Rule& r = rules[i];
     if (!std::isfinite(r.feature)) {
@@ -124,12 +123,10 @@ RegimeLabel classifyRegime(const RegimeFeatures& f, const RegimeThresholds& t) {
         }
       if (m < margin) margin = m, runnerUp = next;
       label.regime = r.regime;
-      decided = i;
       break;
     }
     if (m < margin) margin = m, runnerUp = r.regime;
   }
-  (void)decided;
   label.margin = std::isfinite(margin) ? margin : 0.0;
   label.runnerUp = runnerUp;
   return label;
@@ -261,8 +258,7 @@ RegimeFeatureEstimator::Surface RegimeFeatureEstimator::surfaceOf(const Frame& f
   }
   if (us.size() < 5) return out;
   const auto [line, rmsLine] = polyFit(us, hs, 1);
-  const auto [quad, rmsQuad] = polyFit(us, hs, 2);
-  (void)rmsQuad;
+  const Eigen::VectorXd quad = polyFit(us, hs, 2).first;
   Eigen::Vector2d dir = (t + line(1) * n).normalized();
   if (sign_ * dir.x() < 0.0) dir = -dir;  // towards the rising side
   out.angleDeg = std::atan2(dir.y(), std::abs(dir.x())) * kRadToDeg;
