@@ -6,13 +6,15 @@
 // Every combination of the listed filling degrees, skins, broadphases and thread counts is a
 // variant with its own world. The variants are timed in turns (--reps rounds of
 // --measure/--reps simulated seconds each), so that on a shared, noisy machine they all see the
-// same load; the median round is reported.
+// same load; the median round is reported. The last column hashes the final bead state, so
+// variants that differ only in thread count must show the same hash (bit-identical runs).
 //
 //   bench_disc [--fd 2,5] [--ai 50] [--rs 10] [--warmup 1.0] [--measure 0.5] [--skin 0.5e-3]
 //              [--broadphase sap,dbvt] [--threads 1,2] [--reps 5]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <numbers>
@@ -31,6 +33,20 @@ struct Variant {
   std::vector<double> rate, wall, bp, fo, in;  // per round
   long steps = 0, builds = 0;
 };
+
+/// FNV-1a over the raw bytes of the beads' positions, velocities and angular velocities: equal
+/// hashes mean bit-identical trajectories (e.g. across thread counts or builds).
+std::uint64_t stateHash(const discsim::World& w) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](const std::vector<Eigen::Vector3d>& v) {
+    const auto* bytes = reinterpret_cast<const unsigned char*>(v.data());
+    for (std::size_t k = 0; k < v.size() * sizeof(v[0]); ++k) h = (h ^ bytes[k]) * 1099511628211ULL;
+  };
+  mix(w.particles().position);
+  mix(w.particles().velocity);
+  mix(w.particles().angularVelocity);
+  return h;
+}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -128,9 +144,9 @@ int main(int argc, char** argv) {
       v.builds += d.listBuilds - before.listBuilds;
     }
 
-  std::printf("%6s %6s %7s %5s %3s %10s %8s %9s %6s %6s %6s %9s %9s %10s %8s\n", "FD%", "beads",
+  std::printf("%6s %6s %7s %5s %3s %10s %8s %9s %6s %6s %6s %9s %9s %10s %8s %18s\n", "FD%", "beads",
               "skin_mm", "bp", "thr", "Mpsteps/s", "min-max", "us/step", "bp%", "force%", "integ%",
-              "steps/bld", "ms/build", "pairs/bead", "cache/bd");
+              "steps/bld", "ms/build", "pairs/bead", "cache/bd", "state hash");
   for (const Variant& v : variants) {
     const discsim::StepDiagnostics& d = v.world->diagnostics();
     const double n = static_cast<double>(v.world->particles().size());
@@ -140,7 +156,7 @@ int main(int argc, char** argv) {
     const double buildsPerRound = static_cast<double>(v.builds) / reps;
     std::printf(
         "%6.2f %6.0f %7.3f %5s %3d %10.2f %4.1f-%-4.1f %8.1f %6.1f %6.1f %6.1f %9.1f %9.3f %10.2f "
-        "%8.2f\n",
+        "%8.2f %18llx\n",
         v.fd, n, v.skin * 1e3,
         v.broadphase == discsim::BroadphaseKind::SweepAndPrune ? "sap" : "dbvt", v.threads,
         1e-6 * rate, 1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
@@ -148,7 +164,7 @@ int main(int argc, char** argv) {
         100 * fo / staged, 100 * in / staged,
         v.builds > 0 ? static_cast<double>(v.steps) / static_cast<double>(v.builds) : 0.0,
         buildsPerRound > 0 ? 1e3 * bp / buildsPerRound : 0.0, d.candidatePairsPerBead,
-        d.cachePairsPerBead);
+        d.cachePairsPerBead, static_cast<unsigned long long>(stateHash(*v.world)));
   }
   return 0;
 }
