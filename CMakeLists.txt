@@ -21,6 +21,9 @@ option(DISCSIM_FUZZ "libFuzzer targets in fuzz/ with ASan and UBSan (clang only;
 add_compile_options(-Wall -Wextra -Wpedantic)
 # sqrt needs no errno: without this GCC checks every square root's argument and branches to libm.
 add_compile_options(-fno-math-errno)
+# No fused multiply-adds: the vectorised pair law (contact_model/pair_batch.cpp) is built for
+# several instruction sets and must give the same bits on each, and the same as the scalar law.
+add_compile_options(-ffp-contract=off)
 if(DISCSIM_WERROR)
   add_compile_options(-Werror)
 endif()
@@ -55,8 +58,14 @@ find_package(Threads REQUIRED)
 add_library(discsim_contact STATIC
   contact_model/materials.cpp
   contact_model/contact_law.cpp
+  contact_model/pair_batch.cpp
   contact_model/registry.cpp)
 target_include_directories(discsim_contact PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The pair law's selects (Coulomb sliding, rolling limits) become vector blends only when GCC
+# may evaluate both sides of a comparison without caring for floating-point traps; no value
+# changes (no reassociation, no fast-math).
+set_source_files_properties(contact_model/pair_batch.cpp PROPERTIES COMPILE_OPTIONS
+                            -fno-trapping-math)
 target_link_libraries(discsim_contact PUBLIC Eigen3::Eigen)
 
 # physics: particles, integrator, pan, Bullet broadphase (Bullet is private to it).

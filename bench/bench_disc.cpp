@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 #include <numbers>
 #include <vector>
@@ -25,12 +26,12 @@
 namespace {
 
 struct Variant {
-  double fd, skin;
-  discsim::BroadphaseKind broadphase;
-  int threads;
+  double fd = 0.0, skin = 0.0;
+  discsim::BroadphaseKind broadphase = discsim::BroadphaseKind::SweepAndPrune;
+  int threads = 1;
   discsim::DiscCase c;
   std::unique_ptr<discsim::World> world;
-  std::vector<double> rate, wall, bp, fo, in;  // per round
+  std::vector<double> rate, wall, cpu, bp, fo, in;  // per round
   long steps = 0, builds = 0;
 };
 
@@ -46,6 +47,14 @@ std::uint64_t stateHash(const discsim::World& w) {
   mix(w.particles().velocity);
   mix(w.particles().angularVelocity);
   return h;
+}
+
+/// CPU time of the whole process, all threads (unit: s). On a loaded machine it leaves out the
+/// time the benchmark waited for a core, which the wall clock counts.
+double processCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 double median(std::vector<double> v) {
@@ -94,18 +103,12 @@ int main(int argc, char** argv) {
     for (double skin : skins)
       for (const std::string& b : broadphases)
         for (int t : threadCounts) {
-          Variant v{fd,
-                    skin,
-                    b == "sap" ? discsim::BroadphaseKind::SweepAndPrune
-                               : discsim::BroadphaseKind::DynamicTree,
-                    t,
-                    {},
-                    {},
-                    {},
-                    {},
-                    {},
-                    {},
-                    {}};
+          Variant v;
+          v.fd = fd;
+          v.skin = skin;
+          v.broadphase = b == "sap" ? discsim::BroadphaseKind::SweepAndPrune
+                                    : discsim::BroadphaseKind::DynamicTree;
+          v.threads = t;
           discsim::CaseConfig config;
           config.set("run.fill_degree_percent", discsim::CaseValue(fd));
           config.set("run.inclination_deg", discsim::CaseValue(ai));
@@ -130,7 +133,9 @@ int main(int argc, char** argv) {
     for (Variant& v : variants) {
       const discsim::StepDiagnostics before = v.world->diagnostics();
       const auto t0 = std::chrono::steady_clock::now();
+      const double cpu0 = processCpuSeconds();
       for (long s = 0; s < stepsPerRound; ++s) v.world->step();
+      v.cpu.push_back(processCpuSeconds() - cpu0);
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const discsim::StepDiagnostics& d = v.world->diagnostics();
@@ -144,8 +149,8 @@ int main(int argc, char** argv) {
       v.builds += d.listBuilds - before.listBuilds;
     }
 
-  std::printf("%6s %6s %7s %5s %3s %10s %8s %9s %6s %6s %6s %9s %9s %10s %8s %18s\n", "FD%", "beads",
-              "skin_mm", "bp", "thr", "Mpsteps/s", "min-max", "us/step", "bp%", "force%", "integ%",
+  std::printf("%6s %6s %7s %5s %3s %10s %8s %9s %9s %6s %6s %6s %9s %9s %10s %8s %18s\n", "FD%", "beads",
+              "skin_mm", "bp", "thr", "Mpsteps/s", "min-max", "us/step", "cpu-us/st", "bp%", "force%", "integ%",
               "steps/bld", "ms/build", "pairs/bead", "cache/bd", "state hash");
   for (const Variant& v : variants) {
     const discsim::StepDiagnostics& d = v.world->diagnostics();
@@ -155,12 +160,12 @@ int main(int argc, char** argv) {
     const double staged = bp + fo + in;
     const double buildsPerRound = static_cast<double>(v.builds) / reps;
     std::printf(
-        "%6.2f %6.0f %7.3f %5s %3d %10.2f %4.1f-%-4.1f %8.1f %6.1f %6.1f %6.1f %9.1f %9.3f %10.2f "
+        "%6.2f %6.0f %7.3f %5s %3d %10.2f %4.1f-%-4.1f %8.1f %9.1f %6.1f %6.1f %6.1f %9.1f %9.3f %10.2f "
         "%8.2f %18llx\n",
         v.fd, n, v.skin * 1e3,
         v.broadphase == discsim::BroadphaseKind::SweepAndPrune ? "sap" : "dbvt", v.threads,
         1e-6 * rate, 1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
-        1e-6 * *std::max_element(v.rate.begin(), v.rate.end()), 1e6 * n / rate, 100 * bp / staged,
+        1e-6 * *std::max_element(v.rate.begin(), v.rate.end()), 1e6 * n / rate, 1e6 * median(v.cpu) / static_cast<double>(stepsPerRound), 100 * bp / staged,
         100 * fo / staged, 100 * in / staged,
         v.builds > 0 ? static_cast<double>(v.steps) / static_cast<double>(v.builds) : 0.0,
         buildsPerRound > 0 ? 1e3 * bp / buildsPerRound : 0.0, d.candidatePairsPerBead,

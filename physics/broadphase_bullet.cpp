@@ -73,7 +73,10 @@ struct BulletBroadphase::Impl {
     boundsMax = mx + btVector3(pad, pad, pad);
     capacity = std::max(2 * count, 1024);
     if (kind == BroadphaseKind::SweepAndPrune)
-      broadphase = std::make_unique<bt32BitAxisSweep3>(boundsMin, boundsMax, capacity);
+      // No ray-cast accelerator: by default the sweep and prune keeps a second broadphase (a
+      // dynamic AABB tree) in step with every proxy for ray tests, which nothing here makes.
+      broadphase = std::make_unique<bt32BitAxisSweep3>(boundsMin, boundsMax, capacity, nullptr,
+                                                       /*disableRaycastAccelerator=*/true);
     else
       broadphase = std::make_unique<btDbvtBroadphase>();
     world = std::make_unique<btCollisionWorld>(&dispatcher, broadphase.get(), &configuration);

@@ -483,6 +483,21 @@ void World::integrateSecondHalf() {
   diag_.potentialEnergy = potential;
 }
 
+void World::ForceTally::merge(const ForceTally& t) {
+  contactsPP += t.contactsPP;
+  contactsPW += t.contactsPW;
+  if (t.maxForcePPPair >= 0 &&
+      (t.maxForcePP2 > maxForcePP2 ||
+       (t.maxForcePP2 == maxForcePP2 && (maxForcePPPair < 0 || t.maxForcePPPair < maxForcePPPair)))) {
+    maxForcePP2 = t.maxForcePP2;
+    maxForcePPPair = t.maxForcePPPair;
+    maxForcePPPoint = t.maxForcePPPoint;
+  }
+  maxForcePW = std::max(maxForcePW, t.maxForcePW);
+  maxOverlapRatio = std::max(maxOverlapRatio, t.maxOverlapRatio);
+  elasticEnergy += t.elasticEnergy;
+}
+
 template <rolling::Model kRolling>
 void World::wallContact(std::size_t i, const WallContact& c, const PairParams& params,
                         const Eigen::Vector3d& wallVelocity, const Eigen::Vector3d& wallOmega,
@@ -518,6 +533,7 @@ void World::computeForces() {
   const std::size_t slots = wallSlots();
   if (pool_->size() > 1) pairForce_.resize(neighbors_.pairCount());
   tallies_.assign(static_cast<std::size_t>(pool_->size()), ForceTally{});
+  while (batches_.size() < tallies_.size()) batches_.push_back(std::make_unique<PairBatch>());
   const Eigen::Vector3d omega = disc_ ? disc_->angularVelocity() : Eigen::Vector3d::Zero();
 
   // Each bead's force and torque are summed in one fixed order: gravity, the pairs in which it is
@@ -535,15 +551,73 @@ void World::computeForces() {
     }
   }
 
-  // 1. Particle-particle contacts over the Verlet list, each pair once.
+  // 1. Particle-particle contacts over the Verlet list, each pair once. Touching pairs are
+  // gathered into batches and evaluated by the vectorised law (pair_batch.h); the results are
+  // then applied in pair order, so each bead still sums them in the fixed order above.
   pool_->parallelFor(n, kRowGrain, [&](std::size_t rowBegin, std::size_t rowEnd, int thread) {
-    ForceTally& tally = tallies_[static_cast<std::size_t>(thread)];
+    ForceTally tally;
+    PairBatch& b = *batches_[static_cast<std::size_t>(thread)];
+    int pairOf[PairBatch::kLanes];
+    std::size_t beadI[PairBatch::kLanes], beadJ[PairBatch::kLanes];
+    b.count = 0;
+    auto flush = [&] {
+      evaluatePairBatch(pp_, dt, kRolling, b);
+      for (int l = 0; l < b.count; ++l) {
+        const int k = pairOf[l];
+        const std::size_t i = beadI[l], j = beadJ[l];
+        ContactHistory& h = neighbors_.history[static_cast<std::size_t>(k)];
+        h.shear = Eigen::Vector3d(b.sx[l], b.sy[l], b.sz[l]);
+        if constexpr (kRolling == rolling::Model::Epsd2)
+          h.rollingTorque = Eigen::Vector3d(b.qx[l], b.qy[l], b.qz[l]);
+        neighbors_.touching[static_cast<std::size_t>(k)] = 1;
+        const Eigen::Vector3d force(b.fx[l], b.fy[l], b.fz[l]);
+        const Eigen::Vector3d torqueI(b.tix[l], b.tiy[l], b.tiz[l]);
+        const Eigen::Vector3d torqueJ(b.tjx[l], b.tjy[l], b.tjz[l]);
+        if (direct) {
+          p.force[i] += force;
+          p.force[j] -= force;
+          p.torque[i] += torqueI;
+          p.torque[j] += torqueJ;
+          if constexpr (kRolling == rolling::Model::Edem) {
+            p.rollingBudget[i] += b.budgetI[l];
+            p.rollingBudget[j] += b.budgetJ[l];
+          }
+        } else {
+          PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
+          pf.force = force;
+          pf.torqueI = torqueI;
+          pf.torqueJ = torqueJ;
+          pf.budgetI = b.budgetI[l];
+          pf.budgetJ = b.budgetJ[l];
+        }
+        ++tally.contactsPP;
+        const double fmag2 = b.force2[l];
+        if (fmag2 > tally.maxForcePP2 || (fmag2 == tally.maxForcePP2 && k < tally.maxForcePPPair)) {
+          tally.maxForcePP2 = fmag2;
+          tally.maxForcePPPair = k;
+          tally.maxForcePPPoint =
+              p.position[i] - b.armI[l] * Eigen::Vector3d(b.nx[l], b.ny[l], b.nz[l]);
+        }
+        const double overlap = b.overlap[l];
+        tally.maxOverlapRatio =
+            std::max(tally.maxOverlapRatio, overlap / (2.0 * std::min(p.radius[i], p.radius[j])));
+        if (settings_.trackElasticEnergy) {
+          const double radius = b.effectiveRadius[l];
+          const hertz::NormalResult hn = hertz::normal(pp_.effectiveYoungs, radius, overlap);
+          const double st = mindlin::stiffness(pp_.effectiveShear, radius, overlap);
+          tally.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * h.shear.squaredNorm();
+        }
+      }
+      b.count = 0;
+    };
     for (std::size_t i = rowBegin; i < rowEnd; ++i) {
       const int rowEnd = neighbors_.rowStart[i + 1];
+      const Eigen::Vector3d xi = p.position[i];
+      const double ri = p.radius[i];
       for (int k = neighbors_.rowStart[i]; k < rowEnd; ++k) {
         const std::size_t j = static_cast<std::size_t>(neighbors_.partner[k]);
-        const Eigen::Vector3d d = p.position[i] - p.position[j];
-        const double sumRadii = p.radius[i] + p.radius[j];
+        const Eigen::Vector3d d = xi - p.position[j];
+        const double sumRadii = ri + p.radius[j];
         const double dist2 = d.squaredNorm();
         const double invMassSum = p.invMass[i] + p.invMass[j];
         if (dist2 >= sumRadii * sumRadii || invMassSum == 0.0) {
@@ -553,58 +627,52 @@ void World::computeForces() {
           }
           continue;
         }
-        const double dist = std::sqrt(dist2);
-        const Eigen::Vector3d normal = d * (1.0 / dist);
-        const double overlap = sumRadii - dist;
-        const double armI = p.radius[i] - 0.5 * overlap, armJ = p.radius[j] - 0.5 * overlap;
-        const ContactGeometry geom{
-            normal,           overlap, mixing::effectiveRadius(p.radius[i], p.radius[j]),
-            1.0 / invMassSum, armI,    armJ};
-        const Eigen::Vector3d relativeVelocity =
-            (p.velocity[i] - armI * p.angularVelocity[i].cross(normal)) -
-            (p.velocity[j] + armJ * p.angularVelocity[j].cross(normal));
-        const ContactKinematics kin{relativeVelocity, p.angularVelocity[i], p.angularVelocity[j],
-                                    p.invInertia[i] + p.invInertia[j]};
-        ContactHistory& h = neighbors_.history[k];
-        const ContactOutput out = evaluateContact<kRolling>(pp_, geom, kin, dt, h);
-        neighbors_.touching[k] = 1;
-        if (direct) {
-          p.force[i] += out.force;
-          p.force[j] -= out.force;
-          p.torque[i] += out.torqueI;
-          p.torque[j] += out.torqueJ;
-          p.rollingBudget[i] += out.edemBudgetI;
-          p.rollingBudget[j] += out.edemBudgetJ;
-        } else {
-          PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
-          pf.force = out.force;
-          pf.torqueI = out.torqueI;
-          pf.torqueJ = out.torqueJ;
-          pf.budgetI = out.edemBudgetI;
-          pf.budgetJ = out.edemBudgetJ;
+        const int l = b.count++;
+        pairOf[l] = k;
+        beadI[l] = i;
+        beadJ[l] = j;
+        b.dx[l] = d.x();
+        b.dy[l] = d.y();
+        b.dz[l] = d.z();
+        b.radiusI[l] = ri;
+        b.radiusJ[l] = p.radius[j];
+        b.invMassSum[l] = invMassSum;
+        b.invInertiaSum[l] = p.invInertia[i] + p.invInertia[j];
+        const Eigen::Vector3d& vi = p.velocity[i];
+        const Eigen::Vector3d& vj = p.velocity[j];
+        const Eigen::Vector3d& wi = p.angularVelocity[i];
+        const Eigen::Vector3d& wj = p.angularVelocity[j];
+        b.vix[l] = vi.x();
+        b.viy[l] = vi.y();
+        b.viz[l] = vi.z();
+        b.vjx[l] = vj.x();
+        b.vjy[l] = vj.y();
+        b.vjz[l] = vj.z();
+        b.wix[l] = wi.x();
+        b.wiy[l] = wi.y();
+        b.wiz[l] = wi.z();
+        b.wjx[l] = wj.x();
+        b.wjy[l] = wj.y();
+        b.wjz[l] = wj.z();
+        const ContactHistory& h = neighbors_.history[k];
+        b.sx[l] = h.shear.x();
+        b.sy[l] = h.shear.y();
+        b.sz[l] = h.shear.z();
+        if constexpr (kRolling == rolling::Model::Epsd2) {
+          b.qx[l] = h.rollingTorque.x();
+          b.qy[l] = h.rollingTorque.y();
+          b.qz[l] = h.rollingTorque.z();
         }
-        ++tally.contactsPP;
-        const double fmag2 = out.force.squaredNorm();
-        if (fmag2 > tally.maxForcePP2 || (fmag2 == tally.maxForcePP2 && k < tally.maxForcePPPair)) {
-          tally.maxForcePP2 = fmag2;
-          tally.maxForcePPPair = k;
-          tally.maxForcePPPoint = p.position[i] - armI * normal;
-        }
-        tally.maxOverlapRatio =
-            std::max(tally.maxOverlapRatio, overlap / (2.0 * std::min(p.radius[i], p.radius[j])));
-        if (settings_.trackElasticEnergy) {
-          const hertz::NormalResult hn =
-              hertz::normal(pp_.effectiveYoungs, geom.effectiveRadius, overlap);
-          const double st = mindlin::stiffness(pp_.effectiveShear, geom.effectiveRadius, overlap);
-          tally.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * h.shear.squaredNorm();
-        }
+        if (b.count == PairBatch::kLanes) flush();
       }
     }
+    if (b.count > 0) flush();
+    tallies_[static_cast<std::size_t>(thread)].merge(tally);
   });
 
   // 2. Each bead: its pair forces gathered (team) and its wall contacts.
   pool_->parallelFor(n, kBeadGrain, [&](std::size_t beadBegin, std::size_t beadEnd, int thread) {
-    ForceTally& tally = tallies_[static_cast<std::size_t>(thread)];
+    ForceTally tally;
     for (std::size_t i = beadBegin; i < beadEnd; ++i) {
       if (!direct) {
         Eigen::Vector3d f = p.mass[i] * g, t = Eigen::Vector3d::Zero();
@@ -673,26 +741,13 @@ void World::computeForces() {
         }
       }
     }
+    tallies_[static_cast<std::size_t>(thread)].merge(tally);
   });
 
   // The threads' diagnostics, combined in thread order (maxima and counts do not depend on it;
   // the elastic energy, a test diagnostic, may differ in its last bits between thread counts).
   ForceTally total;
-  for (const ForceTally& t : tallies_) {
-    total.contactsPP += t.contactsPP;
-    total.contactsPW += t.contactsPW;
-    if (t.maxForcePPPair >= 0 &&
-        (t.maxForcePP2 > total.maxForcePP2 ||
-         (t.maxForcePP2 == total.maxForcePP2 &&
-          (total.maxForcePPPair < 0 || t.maxForcePPPair < total.maxForcePPPair)))) {
-      total.maxForcePP2 = t.maxForcePP2;
-      total.maxForcePPPair = t.maxForcePPPair;
-      total.maxForcePPPoint = t.maxForcePPPoint;
-    }
-    total.maxForcePW = std::max(total.maxForcePW, t.maxForcePW);
-    total.maxOverlapRatio = std::max(total.maxOverlapRatio, t.maxOverlapRatio);
-    total.elasticEnergy += t.elasticEnergy;
-  }
+  for (const ForceTally& t : tallies_) total.merge(t);
   diag_.contactsPP = total.contactsPP;
   diag_.contactsPW = total.contactsPW;
   diag_.maxForcePP = std::sqrt(total.maxForcePP2);

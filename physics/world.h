@@ -18,6 +18,7 @@
 
 #include "contact_model/contact_law.h"
 #include "contact_model/materials.h"
+#include "contact_model/pair_batch.h"
 #include "physics/broadphase_bullet.h"
 #include "physics/disc_geometry.h"
 #include "physics/neighbor_list.h"
@@ -108,13 +109,16 @@ class World {
     Eigen::Vector3d torqueJ;  ///< (unit: N m)
     double budgetI, budgetJ;  ///< edem rolling torque magnitudes (unit: N m)
   };
-  /// A thread's share of the step's contact diagnostics.
-  struct ForceTally {
+  /// A thread's share of the step's contact diagnostics (a cache line of its own: the threads
+  /// update theirs once per chunk of work).
+  struct alignas(64) ForceTally {
     int contactsPP = 0, contactsPW = 0;
     double maxForcePP2 = 0.0;  ///< squared (unit: N^2)
     long maxForcePPPair = -1;  ///< ties go to the lowest pair index, whichever thread saw it
     Eigen::Vector3d maxForcePPPoint = Eigen::Vector3d::Zero();
     double maxForcePW = 0.0, maxOverlapRatio = 0.0, elasticEnergy = 0.0;
+    /// Adds t's counts and keeps the larger maxima (ties to the lower pair index).
+    void merge(const ForceTally& t);
   };
   template <rolling::Model kRolling>
   void wallContact(std::size_t i, const WallContact& c, const PairParams& params,
@@ -144,6 +148,7 @@ class World {
   std::vector<std::uint8_t> wallTouching_;   ///< (N x wallSlots)
   std::vector<PairForce> pairForce_;         ///< (P) this step's pair contributions
   std::vector<ForceTally> tallies_;          ///< (threads)
+  std::vector<std::unique_ptr<PairBatch>> batches_;  ///< (threads) pair-loop scratch
   std::vector<std::uint8_t> beadStatus_;     ///< (N) 1 = non-finite, 2 = left the pan, this step
   std::vector<double> blockKinetic_, blockPotential_;  ///< energy partial sums (blocks)
   std::vector<int> blockFlagged_;                      ///< beads with a status, per block
