@@ -29,7 +29,7 @@ template <rolling::Model kRolling>
     const double ri = b.radiusI[l], rj = b.radiusJ[l];
     const double overlap = (ri + rj) - dist;
     const double armI = ri - 0.5 * overlap, armJ = rj - 0.5 * overlap;
-    const double effectiveRadius = ri * rj / (ri + rj);    // mixing::effectiveRadius
+    const double effectiveRadius = ri * rj / (ri + rj);  // mixing::effectiveRadius
     const double effectiveMass = 1.0 / b.invMassSum[l];  // mixing::effectiveMass
     // v_rel = (v_i - a_i w_i x n) - (v_j + a_j w_j x n)
     const double cix = b.wiy[l] * nz - b.wiz[l] * ny, ciy = b.wiz[l] * nx - b.wix[l] * nz,

@@ -27,10 +27,10 @@ struct alignas(64) PairBatch {
   static constexpr int kLanes = 64;
   int count = 0;
   // Inputs.
-  double dx[kLanes], dy[kLanes], dz[kLanes];  ///< x_i - x_j (unit: m)
-  double radiusI[kLanes], radiusJ[kLanes];    ///< (unit: m)
-  double invMassSum[kLanes];                  ///< 1/m_i + 1/m_j (unit: 1/kg), > 0
-  double invInertiaSum[kLanes];               ///< 1/I_i + 1/I_j (unit: 1/(kg m^2))
+  double dx[kLanes], dy[kLanes], dz[kLanes];     ///< x_i - x_j (unit: m)
+  double radiusI[kLanes], radiusJ[kLanes];       ///< (unit: m)
+  double invMassSum[kLanes];                     ///< 1/m_i + 1/m_j (unit: 1/kg), > 0
+  double invInertiaSum[kLanes];                  ///< 1/I_i + 1/I_j (unit: 1/(kg m^2))
   double vix[kLanes], viy[kLanes], viz[kLanes];  ///< v_i (unit: m/s)
   double vjx[kLanes], vjy[kLanes], vjz[kLanes];  ///< v_j (unit: m/s)
   double wix[kLanes], wiy[kLanes], wiz[kLanes];  ///< omega_i (unit: rad/s)
@@ -39,20 +39,19 @@ struct alignas(64) PairBatch {
   double sx[kLanes], sy[kLanes], sz[kLanes];  ///< xi, tangential spring (unit: m)
   double qx[kLanes], qy[kLanes], qz[kLanes];  ///< epsd2 spring torque (unit: N m), epsd2 only
   // Outputs.
-  double nx[kLanes], ny[kLanes], nz[kLanes];  ///< unit normal from j to i
-  double overlap[kLanes];                     ///< delta (unit: m)
-  double armI[kLanes];                        ///< centre of i to contact point (unit: m)
-  double effectiveRadius[kLanes];             ///< R* (unit: m)
+  double nx[kLanes], ny[kLanes], nz[kLanes];     ///< unit normal from j to i
+  double overlap[kLanes];                        ///< delta (unit: m)
+  double armI[kLanes];                           ///< centre of i to contact point (unit: m)
+  double effectiveRadius[kLanes];                ///< R* (unit: m)
   double fx[kLanes], fy[kLanes], fz[kLanes];     ///< force on i; j gets -F (unit: N)
   double tix[kLanes], tiy[kLanes], tiz[kLanes];  ///< torque on i (unit: N m)
   double tjx[kLanes], tjy[kLanes], tjz[kLanes];  ///< torque on j (unit: N m)
-  double budgetI[kLanes], budgetJ[kLanes];  ///< edem rolling torque magnitudes (unit: N m)
-  double force2[kLanes];                    ///< |F|^2 (unit: N^2)
+  double budgetI[kLanes], budgetJ[kLanes];       ///< edem rolling torque magnitudes (unit: N m)
+  double force2[kLanes];                         ///< |F|^2 (unit: N^2)
 };
 
 /// Evaluates contacts [0, batch.count) of the batch with the pair parameters and time step dt
 /// (unit: s) under the given rolling model.
-void evaluatePairBatch(const PairParams& params, double dt, rolling::Model model,
-                       PairBatch& batch);
+void evaluatePairBatch(const PairParams& params, double dt, rolling::Model model, PairBatch& batch);
 
 }  // namespace discsim

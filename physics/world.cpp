@@ -486,9 +486,9 @@ void World::integrateSecondHalf() {
 void World::ForceTally::merge(const ForceTally& t) {
   contactsPP += t.contactsPP;
   contactsPW += t.contactsPW;
-  if (t.maxForcePPPair >= 0 &&
-      (t.maxForcePP2 > maxForcePP2 ||
-       (t.maxForcePP2 == maxForcePP2 && (maxForcePPPair < 0 || t.maxForcePPPair < maxForcePPPair)))) {
+  if (t.maxForcePPPair >= 0 && (t.maxForcePP2 > maxForcePP2 ||
+                                (t.maxForcePP2 == maxForcePP2 &&
+                                 (maxForcePPPair < 0 || t.maxForcePPPair < maxForcePPPair)))) {
     maxForcePP2 = t.maxForcePP2;
     maxForcePPPair = t.maxForcePPPair;
     maxForcePPPoint = t.maxForcePPPoint;

@@ -3,6 +3,8 @@
 // for random contacts of every kind (sticking and sliding, fresh and loaded springs, spinning and
 // still beads, fixed beads) each lane must give exactly the scalar law's bits, for all three
 // rolling models, whatever instruction set the dispatcher picked on this machine.
+#include "contact_model/pair_batch.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -14,7 +16,6 @@
 #include "contact_model/contact_law.h"
 #include "contact_model/materials.h"
 #include "contact_model/mixing.h"
-#include "contact_model/pair_batch.h"
 
 namespace discsim {
 namespace {
@@ -66,8 +67,9 @@ ContactOutput scalarLaw(const PairParams& pp, double dt, rolling::Model model, C
   const Eigen::Vector3d normal = d * (1.0 / dist);
   const double overlap = c.i.r + c.j.r - dist;
   const double armI = c.i.r - 0.5 * overlap, armJ = c.j.r - 0.5 * overlap;
-  const ContactGeometry g{normal, overlap, mixing::effectiveRadius(c.i.r, c.j.r),
-                          1.0 / (c.i.invMass + c.j.invMass), armI, armJ};
+  const ContactGeometry g{
+      normal, overlap, mixing::effectiveRadius(c.i.r, c.j.r), 1.0 / (c.i.invMass + c.j.invMass),
+      armI,   armJ};
   const Eigen::Vector3d vrel =
       (c.i.v - armI * c.i.w.cross(normal)) - (c.j.v + armJ * c.j.w.cross(normal));
   const ContactKinematics k{vrel, c.i.w, c.j.w, c.i.invInertia + c.j.invInertia};
