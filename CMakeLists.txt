@@ -64,8 +64,8 @@ target_include_directories(discsim_contact PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The pair law's selects (Coulomb sliding, rolling limits) become vector blends only when GCC
 # may evaluate both sides of a comparison without caring for floating-point traps; no value
 # changes (no reassociation, no fast-math).
-set_source_files_properties(contact_model/pair_batch.cpp PROPERTIES COMPILE_OPTIONS
-                            -fno-trapping-math)
+set_source_files_properties(contact_model/pair_batch.cpp physics/verlet_kernels.cpp
+                            PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 target_link_libraries(discsim_contact PUBLIC Eigen3::Eigen)
 
 # physics: particles, integrator, pan, Bullet broadphase (Bullet is private to it).
@@ -77,6 +77,7 @@ add_library(discsim_physics STATIC
   physics/time_step.cpp
   physics/filling.cpp
   physics/thread_pool.cpp
+  physics/verlet_kernels.cpp
   physics/world.cpp
   physics/disc_setup.cpp
   physics/calibration.cpp

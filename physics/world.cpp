@@ -13,6 +13,7 @@
 
 #include "physics/broadphase_bullet.h"
 #include "physics/thread_pool.h"
+#include "physics/verlet_kernels.h"
 
 namespace discsim {
 
@@ -385,25 +386,27 @@ constexpr std::size_t kBeadGrain = 512;  ///< beads per chunk of work
 constexpr std::size_t kRowGrain = 128;   ///< Verlet-list rows per chunk of work
 }  // namespace
 
+verlet::BeadArrays World::beadArrays() {
+  // Eigen::Vector3d is three packed doubles, so each vector's storage is an (N x 3) array.
+  static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));
+  ParticleStore& p = particles_;
+  auto flat = [](auto& v) { return reinterpret_cast<double*>(v.data()); };
+  return {flat(p.position),    flat(p.velocity),       flat(p.angularVelocity),
+          flat(p.force),       flat(p.torque),         p.invMass.data(),
+          p.invInertia.data(), p.rollingBudget.data(), flat(positionAtBuild_)};
+}
+
 void World::integrateFirstHalf() {
   ParticleStore& p = particles_;
-  const double dt = settings_.timeStep, half = 0.5 * dt;
+  const double dt = settings_.timeStep;
   const bool edem = settings_.rollingModel == rolling::Model::Edem;
+  const verlet::BeadArrays arrays = beadArrays();
+  displacement2_.resize(p.size());
   threadMax_.assign(static_cast<std::size_t>(pool_->size()), maxDisplacement2_);
   pool_->parallelFor(p.size(), kBeadGrain, [&](std::size_t begin, std::size_t end, int thread) {
+    verlet::firstHalf(arrays, begin, end, dt, edem, displacement2_.data());
     double maxD2 = threadMax_[static_cast<std::size_t>(thread)];
-    for (std::size_t i = begin; i < end; ++i) {
-      if (p.invMass[i] > 0.0) {
-        p.velocity[i] += (half * p.invMass[i]) * p.force[i];
-        p.position[i] += dt * p.velocity[i];
-        maxD2 = std::max(maxD2, (p.position[i] - positionAtBuild_[i]).squaredNorm());
-      }
-      if (p.invInertia[i] > 0.0) {
-        p.angularVelocity[i] += (half * p.invInertia[i]) * p.torque[i];
-        if (edem)
-          rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i], p.invInertia[i], half);
-      }
-    }
+    for (std::size_t i = begin; i < end; ++i) maxD2 = std::max(maxD2, displacement2_[i]);
     threadMax_[static_cast<std::size_t>(thread)] = maxD2;
   });
   maxDisplacement2_ = *std::max_element(threadMax_.begin(), threadMax_.end());
@@ -411,52 +414,52 @@ void World::integrateFirstHalf() {
 
 void World::integrateSecondHalf() {
   ParticleStore& p = particles_;
-  const double half = 0.5 * settings_.timeStep;
+  const double dt = settings_.timeStep;
   const bool edem = settings_.rollingModel == rolling::Model::Edem;
   const Eigen::Vector3d g = settings_.gravity;
   const std::size_t n = p.size();
+  const verlet::BeadArrays arrays = beadArrays();
+  verlet::PanBounds pan{};
+  if (disc_) {
+    const DiscSpec& spec = disc_->spec();
+    for (int c = 0; c < 3; ++c) {
+      pan.origin[c] = spec.origin[c];
+      pan.e1[c] = disc_->across()[c];
+      pan.e2[c] = disc_->upSlope()[c];
+      pan.e3[c] = disc_->axis()[c];
+    }
+    pan.heightLimit = spec.depth + 2.0 * spec.radius;
+    const double outer = spec.radius + 2.0 * spec.lipRadius;
+    pan.outerRadius2 = outer * outer;
+  }
   const long blocks = static_cast<long>((n + kEnergyBlock - 1) / kEnergyBlock);
   blockKinetic_.assign(static_cast<std::size_t>(blocks), 0.0);
   blockPotential_.assign(static_cast<std::size_t>(blocks), 0.0);
   blockFlagged_.assign(static_cast<std::size_t>(blocks), 0);
   beadStatus_.resize(n);
-  pool_->parallelFor(static_cast<std::size_t>(blocks), 1,
-                     [&](std::size_t blockBegin, std::size_t blockEnd, int) {
-                       for (std::size_t b = blockBegin; b < blockEnd; ++b) {
-                         double kinetic = 0.0, potential = 0.0;
-                         int flagged = 0;
-                         const std::size_t end = std::min(n, (b + 1) * kEnergyBlock);
-                         for (std::size_t i = b * kEnergyBlock; i < end; ++i) {
-                           beadStatus_[i] = 0;
-                           if (p.lost[i]) continue;
-                           if (p.invMass[i] > 0.0)
-                             p.velocity[i] += (half * p.invMass[i]) * p.force[i];
-                           if (p.invInertia[i] > 0.0) {
-                             p.angularVelocity[i] += (half * p.invInertia[i]) * p.torque[i];
-                             if (edem)
-                               rolling::applyEdemBudget(p.angularVelocity[i], p.rollingBudget[i],
-                                                        p.invInertia[i], half);
-                           }
-                           if (!p.position[i].allFinite() || !p.velocity[i].allFinite() ||
-                               !p.angularVelocity[i].allFinite()) {
-                             beadStatus_[i] = 1;
-                             ++flagged;
-                             continue;
-                           }
-                           if (disc_ && p.invMass[i] > 0.0 && !disc_->contains(p.position[i])) {
-                             beadStatus_[i] = 2;
-                             ++flagged;
-                             continue;
-                           }
-                           kinetic += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
-                                      0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
-                           potential -= p.mass[i] * g.dot(p.position[i]);
-                         }
-                         blockKinetic_[b] = kinetic;
-                         blockPotential_[b] = potential;
-                         blockFlagged_[b] = flagged;
-                       }
-                     });
+  pool_->parallelFor(
+      static_cast<std::size_t>(blocks), 1, [&](std::size_t blockBegin, std::size_t blockEnd, int) {
+        for (std::size_t b = blockBegin; b < blockEnd; ++b) {
+          const std::size_t begin = b * kEnergyBlock, end = std::min(n, (b + 1) * kEnergyBlock);
+          verlet::secondHalf(arrays, p.lost.data(), disc_ ? &pan : nullptr, begin, end, dt, edem,
+                             beadStatus_.data());
+          double kinetic = 0.0, potential = 0.0;
+          int flagged = 0;
+          for (std::size_t i = begin; i < end; ++i) {
+            if (p.lost[i]) continue;
+            if (beadStatus_[i] != 0) {
+              ++flagged;
+              continue;
+            }
+            kinetic += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
+                       0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
+            potential -= p.mass[i] * g.dot(p.position[i]);
+          }
+          blockKinetic_[b] = kinetic;
+          blockPotential_[b] = potential;
+          blockFlagged_[b] = flagged;
+        }
+      });
   double kinetic = 0.0, potential = 0.0;
   for (long b = 0; b < blocks; ++b) {
     kinetic += blockKinetic_[static_cast<std::size_t>(b)];

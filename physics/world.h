@@ -25,6 +25,7 @@
 #include "physics/particle_store.h"
 #include "physics/step_diagnostics.h"
 #include "physics/time_step.h"
+#include "physics/verlet_kernels.h"
 
 namespace discsim {
 
@@ -128,6 +129,7 @@ class World {
   void updateNeighbors();
   /// discBead_ from discBeads_ (after a rebuild or a load).
   void markDiscBeads();
+  verlet::BeadArrays beadArrays();
   void integrateFirstHalf();
   void integrateSecondHalf();
   std::size_t wallSlots() const { return kDiscFeatureCount + planes_.size(); }
@@ -152,6 +154,7 @@ class World {
   std::vector<std::uint8_t> beadStatus_;  ///< (N) 1 = non-finite, 2 = left the pan, this step
   std::vector<double> blockKinetic_, blockPotential_;  ///< energy partial sums (blocks)
   std::vector<int> blockFlagged_;                      ///< beads with a status, per block
+  std::vector<double> displacement2_;                  ///< (N) |x - x_build|^2 this step
   std::vector<double> threadMax_;                      ///< (threads) partial maxima
   std::vector<std::uint8_t> discBead_;  ///< (N) 1 = Bullet pairs the bead with the pan
   double maxDisplacement2_ = 0.0;

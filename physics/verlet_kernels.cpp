@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: MIT
+#include "physics/verlet_kernels.h"
+
+#include <cmath>
+
+namespace discsim::verlet {
+
+namespace {
+
+// Fixed beads (1/m = 0) and rotation-locked ones (1/I = 0) need no branch: their kicks are
+// v + 0 F = v and w + 0 T = w (their velocities are zero and their forces finite). A per-bead
+// condition applied to the x, y, z triplets would keep GCC from vectorising the loop, so the
+// edem budget is applied as one scale factor per bead.
+
+/// The factor applyEdemBudget scales w by: 1 without rolling contacts, 0 when the budget stops
+/// the bead, else (|w| - b dt/2 / I) / |w|.
+[[gnu::always_inline]] inline double budgetScale(double wx, double wy, double wz, double invInertia,
+                                                 double budget, double half) {
+  const double reduction = budget * invInertia * half;
+  const double speed = std::sqrt((wx * wx + wy * wy) + wz * wz);
+  const double factor = (speed - reduction) / speed;
+  return reduction == 0.0 ? 1.0 : (speed <= reduction ? 0.0 : factor);
+}
+
+// The arrays never overlap: restrict parameters let the compiler vectorise without run-time
+// alias checks.
+template <bool kEdem>
+[[gnu::always_inline]] inline void firstHalfBody(
+    double* __restrict x, double* __restrict v, double* __restrict w, const double* __restrict f,
+    const double* __restrict t, const double* __restrict x0, const double* __restrict invMass,
+    const double* __restrict invInertia, const double* __restrict budget, double* __restrict out,
+    std::size_t begin, std::size_t end, double dt) {
+  const double half = 0.5 * dt;
+  for (std::size_t i = begin; i < end; ++i) {
+    const std::size_t c = 3 * i;
+    const double k = half * invMass[i];
+    const double vx = v[c] + k * f[c], vy = v[c + 1] + k * f[c + 1], vz = v[c + 2] + k * f[c + 2];
+    const double px = x[c] + dt * vx, py = x[c + 1] + dt * vy, pz = x[c + 2] + dt * vz;
+    v[c] = vx;
+    v[c + 1] = vy;
+    v[c + 2] = vz;
+    x[c] = px;
+    x[c + 1] = py;
+    x[c + 2] = pz;
+    const double dx = px - x0[c], dy = py - x0[c + 1], dz = pz - x0[c + 2];
+    out[i] = (dx * dx + dy * dy) + dz * dz;
+    const double q = half * invInertia[i];
+    const double wx = w[c] + q * t[c], wy = w[c + 1] + q * t[c + 1], wz = w[c + 2] + q * t[c + 2];
+    const double s = kEdem ? budgetScale(wx, wy, wz, invInertia[i], budget[i], half) : 1.0;
+    // (+ 0.0: a stopped bead's w is +0, as setZero leaves it, never -0.)
+    w[c] = wx * s + 0.0;
+    w[c + 1] = wy * s + 0.0;
+    w[c + 2] = wz * s + 0.0;
+  }
+}
+
+inline bool finite(double x) { return std::fabs(x) <= 1.7976931348623157e308; }
+
+template <bool kEdem>
+[[gnu::always_inline]] inline void secondHalfBody(
+    const double* __restrict x, double* __restrict v, double* __restrict w,
+    const double* __restrict f, const double* __restrict t, const double* __restrict invMass,
+    const double* __restrict invInertia, const double* __restrict budget,
+    const std::uint8_t* __restrict retired, std::uint8_t* __restrict out, const PanBounds* pan,
+    std::size_t begin, std::size_t end, double dt) {
+  const double half = 0.5 * dt;
+  const bool hasPan = pan != nullptr;
+  const PanBounds bounds = hasPan ? *pan : PanBounds{};
+  for (std::size_t i = begin; i < end; ++i) {
+    const std::size_t c = 3 * i;
+    const double k = half * invMass[i];
+    const double vx = v[c] + k * f[c], vy = v[c + 1] + k * f[c + 1], vz = v[c + 2] + k * f[c + 2];
+    v[c] = vx;
+    v[c + 1] = vy;
+    v[c + 2] = vz;
+    const double q = half * invInertia[i];
+    double wx = w[c] + q * t[c], wy = w[c + 1] + q * t[c + 1], wz = w[c + 2] + q * t[c + 2];
+    const double s = kEdem ? budgetScale(wx, wy, wz, invInertia[i], budget[i], half) : 1.0;
+    wx = wx * s + 0.0;
+    wy = wy * s + 0.0;
+    wz = wz * s + 0.0;
+    w[c] = wx;
+    w[c + 1] = wy;
+    w[c + 2] = wz;
+    // (& rather than &&: no short-circuit branches in the vector loop.)
+    const bool allFinite = finite(x[c]) & finite(x[c + 1]) & finite(x[c + 2]) & finite(vx) &
+                           finite(vy) & finite(vz) & finite(wx) & finite(wy) & finite(wz);
+    // DiscGeometry::contains: pan-frame coordinates of x.
+    const double ox = x[c] - bounds.origin[0], oy = x[c + 1] - bounds.origin[1],
+                 oz = x[c + 2] - bounds.origin[2];
+    const double lx = (ox * bounds.e1[0] + oy * bounds.e1[1]) + oz * bounds.e1[2];
+    const double ly = (ox * bounds.e2[0] + oy * bounds.e2[1]) + oz * bounds.e2[2];
+    const double lz = (ox * bounds.e3[0] + oy * bounds.e3[1]) + oz * bounds.e3[2];
+    const bool inside =
+        (lz >= 0.0) & (lz <= bounds.heightLimit) & (lx * lx + ly * ly <= bounds.outerRadius2);
+    const bool escaped = hasPan & (invMass[i] > 0.0) & !inside;
+    const std::uint8_t code = !allFinite ? 1 : (escaped ? 2 : 0);
+    out[i] = retired[i] == 0 ? code : 0;
+  }
+}
+
+}  // namespace
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(DISCSIM_NO_CLONES)
+#define DISCSIM_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
+#else
+#define DISCSIM_CLONES
+#endif
+
+namespace {
+DISCSIM_CLONES void firstHalfEdem(const BeadArrays& a, std::size_t b, std::size_t e, double dt,
+                                  double* d2) {
+  firstHalfBody<true>(a.position, a.velocity, a.angularVelocity, a.force, a.torque,
+                      a.positionAtBuild, a.invMass, a.invInertia, a.rollingBudget, d2, b, e, dt);
+}
+DISCSIM_CLONES void firstHalfPlain(const BeadArrays& a, std::size_t b, std::size_t e, double dt,
+                                   double* d2) {
+  firstHalfBody<false>(a.position, a.velocity, a.angularVelocity, a.force, a.torque,
+                       a.positionAtBuild, a.invMass, a.invInertia, a.rollingBudget, d2, b, e, dt);
+}
+DISCSIM_CLONES void secondHalfEdem(const BeadArrays& a, const std::uint8_t* lost,
+                                   const PanBounds* pan, std::size_t b, std::size_t e, double dt,
+                                   std::uint8_t* status) {
+  secondHalfBody<true>(a.position, a.velocity, a.angularVelocity, a.force, a.torque, a.invMass,
+                       a.invInertia, a.rollingBudget, lost, status, pan, b, e, dt);
+}
+DISCSIM_CLONES void secondHalfPlain(const BeadArrays& a, const std::uint8_t* lost,
+                                    const PanBounds* pan, std::size_t b, std::size_t e, double dt,
+                                    std::uint8_t* status) {
+  secondHalfBody<false>(a.position, a.velocity, a.angularVelocity, a.force, a.torque, a.invMass,
+                        a.invInertia, a.rollingBudget, lost, status, pan, b, e, dt);
+}
+}  // namespace
+
+void firstHalf(const BeadArrays& a, std::size_t begin, std::size_t end, double dt, bool edem,
+               double* displacement2) {
+  if (edem)
+    firstHalfEdem(a, begin, end, dt, displacement2);
+  else
+    firstHalfPlain(a, begin, end, dt, displacement2);
+}
+
+void secondHalf(const BeadArrays& a, const std::uint8_t* lost, const PanBounds* pan,
+                std::size_t begin, std::size_t end, double dt, bool edem, std::uint8_t* status) {
+  if (edem)
+    secondHalfEdem(a, lost, pan, begin, end, dt, status);
+  else
+    secondHalfPlain(a, lost, pan, begin, end, dt, status);
+}
+
+}  // namespace discsim::verlet
