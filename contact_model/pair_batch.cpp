@@ -10,7 +10,7 @@ namespace {
 // Every expression below mirrors one of evaluateContact (contact_law.h) and its sub-models,
 // operation for operation: Eigen's 3-vector dot product and squared norm sum as
 // (x0 y0 + x1 y1) + x2 y2, and its cross product is the textbook one.
-template <rolling::Model kRolling>
+template <rolling::Model kRolling, bool kWall>
 [[gnu::always_inline]] inline void evaluateLanes(const PairParams& p, double dt, PairBatch& b) {
   const double fourThirdsE = (4.0 / 3.0) * p.effectiveYoungs;
   const double twoE = 2.0 * p.effectiveYoungs;
@@ -21,24 +21,35 @@ template <rolling::Model kRolling>
   const double ratio = p.tangentialDampingRatio;
   const int count = b.count;
   for (int l = 0; l < count; ++l) {
-    // Geometry (World::computeForces).
-    const double dist2 = (b.dx[l] * b.dx[l] + b.dy[l] * b.dy[l]) + b.dz[l] * b.dz[l];
-    const double dist = std::sqrt(dist2);
-    const double inv = 1.0 / dist;
-    const double nx = b.dx[l] * inv, ny = b.dy[l] * inv, nz = b.dz[l] * inv;
-    const double ri = b.radiusI[l], rj = b.radiusJ[l];
-    const double overlap = (ri + rj) - dist;
-    const double armI = ri - 0.5 * overlap, armJ = rj - 0.5 * overlap;
-    const double effectiveRadius = ri * rj / (ri + rj);  // mixing::effectiveRadius
-    const double effectiveMass = 1.0 / b.invMassSum[l];  // mixing::effectiveMass
-    // v_rel = (v_i - a_i w_i x n) - (v_j + a_j w_j x n)
-    const double cix = b.wiy[l] * nz - b.wiz[l] * ny, ciy = b.wiz[l] * nx - b.wix[l] * nz,
-                 ciz = b.wix[l] * ny - b.wiy[l] * nx;
-    const double cjx = b.wjy[l] * nz - b.wjz[l] * ny, cjy = b.wjz[l] * nx - b.wjx[l] * nz,
-                 cjz = b.wjx[l] * ny - b.wjy[l] * nx;
-    const double vx = (b.vix[l] - armI * cix) - (b.vjx[l] + armJ * cjx);
-    const double vy = (b.viy[l] - armI * ciy) - (b.vjy[l] + armJ * cjy);
-    const double vz = (b.viz[l] - armI * ciz) - (b.vjz[l] + armJ * cjz);
+    double nx, ny, nz, overlap, armI, armJ, effectiveRadius, effectiveMass, vx, vy, vz;
+    if constexpr (kWall) {
+      // Given by the caller (World::wallContact).
+      nx = b.nx[l], ny = b.ny[l], nz = b.nz[l];
+      overlap = b.overlap[l];
+      armI = b.armI[l], armJ = 0.0;
+      effectiveRadius = b.effectiveRadius[l];
+      effectiveMass = b.effectiveMass[l];
+      vx = b.vrx[l], vy = b.vry[l], vz = b.vrz[l];
+    } else {
+      // Geometry (World::computeForces).
+      const double dist2 = (b.dx[l] * b.dx[l] + b.dy[l] * b.dy[l]) + b.dz[l] * b.dz[l];
+      const double dist = std::sqrt(dist2);
+      const double inv = 1.0 / dist;
+      nx = b.dx[l] * inv, ny = b.dy[l] * inv, nz = b.dz[l] * inv;
+      const double ri = b.radiusI[l], rj = b.radiusJ[l];
+      overlap = (ri + rj) - dist;
+      armI = ri - 0.5 * overlap, armJ = rj - 0.5 * overlap;
+      effectiveRadius = ri * rj / (ri + rj);  // mixing::effectiveRadius
+      effectiveMass = 1.0 / b.invMassSum[l];  // mixing::effectiveMass
+      // v_rel = (v_i - a_i w_i x n) - (v_j + a_j w_j x n)
+      const double cix = b.wiy[l] * nz - b.wiz[l] * ny, ciy = b.wiz[l] * nx - b.wix[l] * nz,
+                   ciz = b.wix[l] * ny - b.wiy[l] * nx;
+      const double cjx = b.wjy[l] * nz - b.wjz[l] * ny, cjy = b.wjz[l] * nx - b.wjx[l] * nz,
+                   cjz = b.wjx[l] * ny - b.wjy[l] * nx;
+      vx = (b.vix[l] - armI * cix) - (b.vjx[l] + armJ * cjx);
+      vy = (b.viy[l] - armI * ciy) - (b.vjy[l] + armJ * cjy);
+      vz = (b.viz[l] - armI * ciz) - (b.vjz[l] + armJ * cjz);
+    }
 
     // Normal (hertz_normal.h, viscous_damping.h).
     const double contactRadius = std::sqrt(effectiveRadius * overlap);
@@ -141,12 +152,14 @@ template <rolling::Model kRolling>
       tjz = tjz - rz;
     }
 
-    b.nx[l] = nx;
-    b.ny[l] = ny;
-    b.nz[l] = nz;
-    b.overlap[l] = overlap;
-    b.armI[l] = armI;
-    b.effectiveRadius[l] = effectiveRadius;
+    if constexpr (!kWall) {
+      b.nx[l] = nx;
+      b.ny[l] = ny;
+      b.nz[l] = nz;
+      b.overlap[l] = overlap;
+      b.armI[l] = armI;
+      b.effectiveRadius[l] = effectiveRadius;
+    }
     b.fx[l] = fx;
     b.fy[l] = fy;
     b.fz[l] = fz;
@@ -174,30 +187,43 @@ template <rolling::Model kRolling>
 #endif
 
 namespace {
+template <bool kWall>
 DISCSIM_CLONES void evaluateEdem(const PairParams& p, double dt, PairBatch& b) {
-  evaluateLanes<rolling::Model::Edem>(p, dt, b);
+  evaluateLanes<rolling::Model::Edem, kWall>(p, dt, b);
 }
+template <bool kWall>
 DISCSIM_CLONES void evaluateCdt(const PairParams& p, double dt, PairBatch& b) {
-  evaluateLanes<rolling::Model::Cdt>(p, dt, b);
+  evaluateLanes<rolling::Model::Cdt, kWall>(p, dt, b);
 }
+template <bool kWall>
 DISCSIM_CLONES void evaluateEpsd2(const PairParams& p, double dt, PairBatch& b) {
-  evaluateLanes<rolling::Model::Epsd2>(p, dt, b);
+  evaluateLanes<rolling::Model::Epsd2, kWall>(p, dt, b);
+}
+
+template <bool kWall>
+void evaluate(const PairParams& params, double dt, rolling::Model model, PairBatch& batch) {
+  switch (model) {
+    case rolling::Model::Edem:
+      evaluateEdem<kWall>(params, dt, batch);
+      break;
+    case rolling::Model::Cdt:
+      evaluateCdt<kWall>(params, dt, batch);
+      break;
+    case rolling::Model::Epsd2:
+      evaluateEpsd2<kWall>(params, dt, batch);
+      break;
+  }
 }
 }  // namespace
 
 void evaluatePairBatch(const PairParams& params, double dt, rolling::Model model,
                        PairBatch& batch) {
-  switch (model) {
-    case rolling::Model::Edem:
-      evaluateEdem(params, dt, batch);
-      break;
-    case rolling::Model::Cdt:
-      evaluateCdt(params, dt, batch);
-      break;
-    case rolling::Model::Epsd2:
-      evaluateEpsd2(params, dt, batch);
-      break;
-  }
+  evaluate<false>(params, dt, model, batch);
+}
+
+void evaluateWallBatch(const PairParams& params, double dt, rolling::Model model,
+                       PairBatch& batch) {
+  evaluate<true>(params, dt, model, batch);
 }
 
 }  // namespace discsim

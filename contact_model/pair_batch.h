@@ -21,8 +21,8 @@
 
 namespace discsim {
 
-/// Up to kLanes particle-particle contacts in structure-of-arrays form. Inputs are gathered by
-/// the caller; evaluatePairBatch fills the outputs and advances the histories in place.
+/// Up to kLanes contacts in structure-of-arrays form. Inputs are gathered by the caller;
+/// evaluatePairBatch / evaluateWallBatch fill the outputs and advance the histories in place.
 struct alignas(64) PairBatch {
   static constexpr int kLanes = 64;
   int count = 0;
@@ -35,6 +35,10 @@ struct alignas(64) PairBatch {
   double vjx[kLanes], vjy[kLanes], vjz[kLanes];  ///< v_j (unit: m/s)
   double wix[kLanes], wiy[kLanes], wiz[kLanes];  ///< omega_i (unit: rad/s)
   double wjx[kLanes], wjy[kLanes], wjz[kLanes];  ///< omega_j (unit: rad/s)
+  // Wall contacts only: the geometry and kinematics World::wallContact computes (with nx, ny, nz,
+  // overlap, armI and effectiveRadius below as inputs, and radiusJ, invMassSum, v_i, v_j unused).
+  double effectiveMass[kLanes];                  ///< m_i (unit: kg)
+  double vrx[kLanes], vry[kLanes], vrz[kLanes];  ///< v_rel at the contact point (unit: m/s)
   // History, in and out.
   double sx[kLanes], sy[kLanes], sz[kLanes];  ///< xi, tangential spring (unit: m)
   double qx[kLanes], qy[kLanes], qz[kLanes];  ///< epsd2 spring torque (unit: N m), epsd2 only
@@ -53,5 +57,9 @@ struct alignas(64) PairBatch {
 /// Evaluates contacts [0, batch.count) of the batch with the pair parameters and time step dt
 /// (unit: s) under the given rolling model.
 void evaluatePairBatch(const PairParams& params, double dt, rolling::Model model, PairBatch& batch);
+
+/// The same law for bead-wall contacts whose geometry and relative velocity are given (armJ = 0,
+/// the wall's angular velocity in wjx..wjz, 1/I_i in invInertiaSum).
+void evaluateWallBatch(const PairParams& params, double dt, rolling::Model model, PairBatch& batch);
 
 }  // namespace discsim

@@ -71,7 +71,9 @@ struct BulletBroadphase::Impl {
     const double pad = std::max(0.5 * extent.length(), 10.0);  // 10 Bullet units = 0.1 m
     boundsMin = mn - btVector3(pad, pad, pad);
     boundsMax = mx + btVector3(pad, pad, pad);
-    capacity = std::max(2 * count, 1024);
+    // Handles are preallocated (about 130 bytes each, plus 48 bytes of edges): room for an
+    // eighth more objects than now, beyond that the broadphase is made again.
+    capacity = std::max(count + count / 8 + 16, 1024);
     if (kind == BroadphaseKind::SweepAndPrune)
       // No ray-cast accelerator: by default the sweep and prune keeps a second broadphase (a
       // dynamic AABB tree) in step with every proxy for ray tests, which nothing here makes.

@@ -45,6 +45,23 @@ std::vector<Eigen::Vector3d> fillPan(const DiscGeometry& disc, long count, doubl
                                 " beads at insertion spacing; asked for " + std::to_string(count));
   std::stable_sort(sites.begin(), sites.end(),
                    [](const Site& a, const Site& b) { return a.height < b.height; });
+  // The lowest `count` sites, numbered along a Z-order (Morton) curve of their lattice cells, so
+  // that beads close in space are close in memory: the pair loop then finds a bead's partners
+  // in cache. Beads settle and roll with their neighbours, so the order stays largely local.
+  sites.resize(static_cast<std::size_t>(count));
+  auto morton = [&](const Eigen::Vector3d& w) {
+    const Eigen::Vector3d l = disc.toPan(w);
+    const auto cell = [&](double v, double lo) {
+      return static_cast<std::uint64_t>(std::max(0.0, std::floor((v - lo) / spacing + 0.5)));
+    };
+    const std::uint64_t c[3] = {cell(l.x(), -s.radius), cell(l.y(), -s.radius), cell(l.z(), 0.0)};
+    std::uint64_t code = 0;
+    for (int bit = 0; bit < 21; ++bit)
+      for (int a = 0; a < 3; ++a) code |= ((c[a] >> bit) & 1ULL) << (3 * bit + a);
+    return code;
+  };
+  std::stable_sort(sites.begin(), sites.end(),
+                   [&](const Site& a, const Site& b) { return morton(a.world) < morton(b.world); });
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> jitter(-0.45 * gap * r, 0.45 * gap * r);
   std::vector<Eigen::Vector3d> out;

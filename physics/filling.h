@@ -16,7 +16,8 @@ long beadsForFillDegree(double fillFraction, const DiscSpec& disc, double solidF
                         double beadDiameter);
 
 /// N bead centres inside the pan, none overlapping each other or the walls: the sites of a
-/// cubic lattice of spacing d (1 + gap) in the pan frame, lowest first (in world z), each
+/// cubic lattice of spacing d (1 + gap) in the pan frame, the lowest N (in world z), numbered
+/// along a Z-order curve of the lattice (neighbours close in index), each
 /// jittered by less than gap d / 2 (deterministic for a given seed). Throws std::invalid_argument
 /// if the pan cannot hold N beads that way.
 std::vector<Eigen::Vector3d> fillPan(const DiscGeometry& disc, long count, double beadRadius,

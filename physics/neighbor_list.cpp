@@ -47,6 +47,9 @@ void NeighborList::rebuild(std::size_t n, const std::vector<std::pair<int, int>>
   partner.swap(scratchPartner_);
   history.swap(scratchHistory_);
   touching.swap(scratchTouching_);
+  // The old list's histories (48 bytes a pair) are not kept between rebuilds: a fresh array each
+  // time costs a few page faults per rebuild and saves ~150 bytes per bead.
+  std::vector<ContactHistory>().swap(scratchHistory_);
   buildColumns(n);
 }
 

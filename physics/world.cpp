@@ -537,6 +537,8 @@ void World::computeForces() {
   if (pool_->size() > 1) pairForce_.resize(neighbors_.pairCount());
   tallies_.assign(static_cast<std::size_t>(pool_->size()), ForceTally{});
   while (batches_.size() < tallies_.size()) batches_.push_back(std::make_unique<PairBatch>());
+  touchPair_.resize(tallies_.size());
+  touchRow_.resize(tallies_.size());
   const Eigen::Vector3d omega = disc_ ? disc_->angularVelocity() : Eigen::Vector3d::Zero();
 
   // Each bead's force and torque are summed in one fixed order: gravity, the pairs in which it is
@@ -613,23 +615,55 @@ void World::computeForces() {
       }
       b.count = 0;
     };
+    // Pass 1: which candidates touch. No branch on the answer (it is close to a coin toss, so
+    // a branch would mispredict half the time): every candidate is written to the list and the
+    // list only advances past the touching ones. The partner a few pairs ahead is prefetched,
+    // since partners are scattered through the bead arrays.
+    std::vector<int>& touchPair = touchPair_[static_cast<std::size_t>(thread)];
+    std::vector<int>& touchRow = touchRow_[static_cast<std::size_t>(thread)];
+    const int pairBegin = neighbors_.rowStart[rowBegin], pairEnd = neighbors_.rowStart[rowEnd];
+    touchPair.resize(static_cast<std::size_t>(pairEnd - pairBegin) + 1);
+    touchRow.resize(touchPair.size());
+    constexpr int kPrefetch = 8;
+    std::size_t touching = 0;
     for (std::size_t i = rowBegin; i < rowEnd; ++i) {
-      const int rowEnd = neighbors_.rowStart[i + 1];
+      const int rowStop = neighbors_.rowStart[i + 1];
       const Eigen::Vector3d xi = p.position[i];
       const double ri = p.radius[i];
-      for (int k = neighbors_.rowStart[i]; k < rowEnd; ++k) {
-        const std::size_t j = static_cast<std::size_t>(neighbors_.partner[k]);
-        const Eigen::Vector3d d = xi - p.position[j];
-        const double sumRadii = ri + p.radius[j];
-        const double dist2 = d.squaredNorm();
-        const double invMassSum = p.invMass[i] + p.invMass[j];
-        if (dist2 >= sumRadii * sumRadii || invMassSum == 0.0) {
-          if (neighbors_.touching[k]) {
-            neighbors_.history[k] = ContactHistory{};
-            neighbors_.touching[k] = 0;
-          }
-          continue;
+      for (int k = neighbors_.rowStart[i]; k < rowStop; ++k) {
+        if (k + kPrefetch < pairEnd) {
+          const std::size_t ahead = static_cast<std::size_t>(neighbors_.partner[k + kPrefetch]);
+          __builtin_prefetch(p.position.data() + ahead);
+          __builtin_prefetch(p.radius.data() + ahead);
         }
+        const std::size_t j = static_cast<std::size_t>(neighbors_.partner[k]);
+        const double sumRadii = ri + p.radius[j];
+        const bool apart = (xi - p.position[j]).squaredNorm() >= sumRadii * sumRadii;
+        touchPair[touching] = k;
+        touchRow[touching] = static_cast<int>(i);
+        touching += apart ? 0 : 1;
+        if (apart && neighbors_.touching[k]) {  // a contact ended
+          neighbors_.history[k] = ContactHistory{};
+          neighbors_.touching[k] = 0;
+        }
+      }
+    }
+    // Pass 2: the touching pairs (two fixed beads never interact) into batches.
+    for (std::size_t c = 0; c < touching; ++c) {
+      const int k = touchPair[c];
+      const std::size_t i = static_cast<std::size_t>(touchRow[c]);
+      const std::size_t j = static_cast<std::size_t>(neighbors_.partner[k]);
+      const double invMassSum = p.invMass[i] + p.invMass[j];
+      if (invMassSum == 0.0) {
+        if (neighbors_.touching[k]) {
+          neighbors_.history[k] = ContactHistory{};
+          neighbors_.touching[k] = 0;
+        }
+        continue;
+      }
+      const Eigen::Vector3d d = p.position[i] - p.position[j];
+      {
+        const double ri = p.radius[i];
         const int l = b.count++;
         pairOf[l] = k;
         beadI[l] = i;
@@ -676,6 +710,35 @@ void World::computeForces() {
   // 2. Each bead: its pair forces gathered (team) and its wall contacts.
   pool_->parallelFor(n, kBeadGrain, [&](std::size_t beadBegin, std::size_t beadEnd, int thread) {
     ForceTally tally;
+    PairBatch& b = *batches_[static_cast<std::size_t>(thread)];
+    std::size_t wallBead[PairBatch::kLanes], wallSlot[PairBatch::kLanes];
+    b.count = 0;
+    auto flushWalls = [&] {
+      if (b.count == 0) return;
+      evaluateWallBatch(pw_, dt, kRolling, b);
+      for (int l = 0; l < b.count; ++l) {
+        const std::size_t i = wallBead[l], slot = wallSlot[l];
+        ContactHistory& h = wallHistory_[slot];
+        h.shear = Eigen::Vector3d(b.sx[l], b.sy[l], b.sz[l]);
+        if constexpr (kRolling == rolling::Model::Epsd2)
+          h.rollingTorque = Eigen::Vector3d(b.qx[l], b.qy[l], b.qz[l]);
+        wallTouching_[slot] = 1;
+        p.force[i] += Eigen::Vector3d(b.fx[l], b.fy[l], b.fz[l]);
+        p.torque[i] += Eigen::Vector3d(b.tix[l], b.tiy[l], b.tiz[l]);
+        if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += b.budgetI[l];
+        ++tally.contactsPW;
+        const double overlap = b.overlap[l];
+        tally.maxOverlapRatio = std::max(tally.maxOverlapRatio, 0.5 * overlap / p.radius[i]);
+        tally.maxForcePW = std::max(tally.maxForcePW, std::sqrt(b.force2[l]));
+        if (settings_.trackElasticEnergy) {
+          const double radius = b.effectiveRadius[l];
+          const hertz::NormalResult hn = hertz::normal(pw_.effectiveYoungs, radius, overlap);
+          const double st = mindlin::stiffness(pw_.effectiveShear, radius, overlap);
+          tally.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * h.shear.squaredNorm();
+        }
+      }
+      b.count = 0;
+    };
     for (std::size_t i = beadBegin; i < beadEnd; ++i) {
       if (!direct) {
         Eigen::Vector3d f = p.mass[i] * g, t = Eigen::Vector3d::Zero();
@@ -700,17 +763,48 @@ void World::computeForces() {
         p.rollingBudget[i] = budget;
       }
 
-      // The pan, for the beads Bullet pairs with the pan body.
+      // The pan, for the beads Bullet pairs with the pan body: its contacts go into a batch for
+      // the vectorised law (as wallContact computes them; applied in the same order).
       if (discBead_[i] && !p.lost[i]) {
         std::array<WallContact, kDiscFeatureCount> found;
         const int count = disc_->contacts(p.position[i], p.radius[i], found);
         bool inContact[kDiscFeatureCount] = {false, false, false};
         for (int c = 0; c < count; ++c) {
-          const std::size_t slot = i * slots + static_cast<std::size_t>(found[c].feature);
-          inContact[found[c].feature] = true;
-          wallContact<kRolling>(i, found[c], pw_, disc_->wallVelocity(found[c].point), omega,
-                                wallHistory_[slot], tally);
-          wallTouching_[slot] = 1;
+          const WallContact& wc = found[c];
+          const std::size_t slot = i * slots + static_cast<std::size_t>(wc.feature);
+          inContact[wc.feature] = true;
+          const double arm = p.radius[i] - 0.5 * wc.overlap;
+          const Eigen::Vector3d relativeVelocity = p.velocity[i] +
+                                                   p.angularVelocity[i].cross(-arm * wc.normal) -
+                                                   disc_->wallVelocity(wc.point);
+          const int l = b.count++;
+          wallBead[l] = i;
+          wallSlot[l] = slot;
+          b.nx[l] = wc.normal.x();
+          b.ny[l] = wc.normal.y();
+          b.nz[l] = wc.normal.z();
+          b.overlap[l] = wc.overlap;
+          b.armI[l] = arm;
+          b.effectiveRadius[l] = wc.effectiveRadius;
+          b.effectiveMass[l] = p.mass[i];
+          b.vrx[l] = relativeVelocity.x();
+          b.vry[l] = relativeVelocity.y();
+          b.vrz[l] = relativeVelocity.z();
+          b.wix[l] = p.angularVelocity[i].x();
+          b.wiy[l] = p.angularVelocity[i].y();
+          b.wiz[l] = p.angularVelocity[i].z();
+          b.wjx[l] = omega.x();
+          b.wjy[l] = omega.y();
+          b.wjz[l] = omega.z();
+          b.invInertiaSum[l] = p.invInertia[i];
+          const ContactHistory& h = wallHistory_[slot];
+          b.sx[l] = h.shear.x();
+          b.sy[l] = h.shear.y();
+          b.sz[l] = h.shear.z();
+          b.qx[l] = h.rollingTorque.x();
+          b.qy[l] = h.rollingTorque.y();
+          b.qz[l] = h.rollingTorque.z();
+          if (b.count == PairBatch::kLanes) flushWalls();
         }
         for (int f = 0; f < kDiscFeatureCount; ++f) {
           const std::size_t slot = i * slots + static_cast<std::size_t>(f);
@@ -721,8 +815,9 @@ void World::computeForces() {
         }
       }
 
-      // Plane walls, in wall order.
+      // Plane walls, in wall order (after the bead's pan contacts).
       if (!planes_.empty() && !p.lost[i] && p.invMass[i] != 0.0) {
+        flushWalls();
         for (std::size_t w = 0; w < planes_.size(); ++w) {
           const PlaneWall& plane = planes_[w];
           const PairParams& params = plane.particleMaterial ? pp_ : pw_;
@@ -744,6 +839,7 @@ void World::computeForces() {
         }
       }
     }
+    flushWalls();
     tallies_[static_cast<std::size_t>(thread)].merge(tally);
   });
 

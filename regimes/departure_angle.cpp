@@ -123,6 +123,12 @@ DepartureAngleResult DepartureAngleEstimator::result() const {
     out.centrifuging = true;
     return out;
   }
+  // Rim beads were seen, but no bin reaches the threshold (a sparse bed whose rim contacts
+  // wander): there is no arc, so no departure angle.
+  if (onCount == 0) {
+    out.valid = false;
+    return out;
+  }
 
   // Arcs: start scanning just after an "off" bin so that no arc is split by the wrap-around.
   int off = 0;

@@ -64,7 +64,7 @@ namespace discsim {
 
 struct DepartureAngleResult {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  bool valid = false;         ///< some rim-touching bead was seen
+  bool valid = false;  ///< some rim-touching bead was seen and some bin reached the threshold
   bool centrifuging = false;  ///< every bin on: the bed never leaves the rim
   /// Leading end of the main arc, from the lowest rim point (unit: deg).
   double departureFromLowestDeg = kNaN;

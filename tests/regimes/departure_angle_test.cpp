@@ -230,6 +230,26 @@ TEST(DepartureAngle, SparseBeadsBeyondTheBedAndTheThresholdChoice) {
   }
 }
 
+TEST(DepartureAngle, RimBeadsAllBelowTheThresholdGiveNoArc) {
+  // A sparse bed whose few rim contacts wander: 20 snapshots with one rim bead each, each in a
+  // different bin (0.05 beads per bin, below T = 0.47 everywhere). No arc, no departure angle,
+  // and no crash (a run at FD 0.59 %, 20 rpm once hit this).
+  const DiscSpec spec = tiltedPan(kOmega);
+  const DiscGeometry g(spec);
+  DepartureAngleEstimator est(spec);
+  for (int m = 0; m < 20; ++m) {
+    Beads beads;
+    beads.add(atPolar(g, -30.0 + 4.0 * m, kRim, kRadius));
+    est.add(beads.snapshot());
+  }
+  const DepartureAngleResult r = est.result();
+  EXPECT_FALSE(r.valid);
+  EXPECT_FALSE(r.centrifuging);
+  EXPECT_TRUE(std::isnan(r.departureFromLowestDeg));
+  EXPECT_EQ(r.rimOccupancy, 0.0);
+  EXPECT_NEAR(r.meanRimBeads, 1.0, 1e-12);
+}
+
 TEST(DepartureAngle, MainArcIsTheOneAtOrNearestTheLowestPoint) {
   const DiscSpec spec = tiltedPan(kOmega);
   const DiscGeometry g(spec);
