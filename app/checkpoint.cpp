@@ -112,7 +112,10 @@ void writeCheckpoint(std::ostream& out, const RunState& state, const World& worl
   std::ostringstream body(std::ios::binary);
   saveRunState(body, state);
   world.saveState(body);
-  const std::string payload = std::move(body).str();
+  writeCheckpointPayload(out, std::move(body).str());
+}
+
+void writeCheckpointPayload(std::ostream& out, std::string_view payload) {
   char header[kCheckpointHeaderSize] = {};
   std::memcpy(header, kMagic, sizeof kMagic);
   putAt(header, 8, kCheckpointVersion);

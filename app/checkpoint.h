@@ -24,6 +24,7 @@
 #include <iosfwd>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "steady_state.h"
@@ -67,8 +68,13 @@ void saveRunState(std::ostream& out, const RunState& s);
 /// Reads what saveRunState wrote; throws CheckpointError when truncated or implausible.
 void loadRunState(std::istream& in, RunState& s);
 
-/// Writes the container: header, then RunState + World state.
+/// Writes the container: header, then RunState + World state (writeCheckpointPayload of the two).
 void writeCheckpoint(std::ostream& out, const RunState& state, const World& world);
+
+/// Writes the container around a payload as it is: the header (magic, version, length and both
+/// CRC-32s) and then the payload. writeCheckpoint's own path; readCheckpointPayload returns the
+/// payload again.
+void writeCheckpointPayload(std::ostream& out, std::string_view payload);
 
 /// Reads and verifies the container (magic, version, header CRC, length, payload CRC, nothing
 /// after the payload) and returns the payload. Never allocates more than the bytes actually

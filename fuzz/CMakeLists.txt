@@ -8,6 +8,10 @@ add_library(discsim_fuzz_case STATIC ${PROJECT_SOURCE_DIR}/app/case_file.cpp
 target_include_directories(discsim_fuzz_case PUBLIC ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(discsim_fuzz_case PUBLIC discsim_physics CLI11::CLI11
                                                tomlplusplus::tomlplusplus)
+# The checkpoint container of `discsim run` (RunState and World state behind CRC-32s).
+add_library(discsim_fuzz_checkpoint STATIC ${PROJECT_SOURCE_DIR}/app/checkpoint.cpp)
+target_include_directories(discsim_fuzz_checkpoint PUBLIC ${PROJECT_SOURCE_DIR}/app)
+target_link_libraries(discsim_fuzz_checkpoint PUBLIC discsim_physics PRIVATE ZLIB::ZLIB)
 
 function(discsim_fuzz_target name)
   add_executable(${name} ${name}.cpp)
@@ -17,9 +21,9 @@ function(discsim_fuzz_target name)
   set(DISCSIM_FUZZ_TARGETS ${DISCSIM_FUZZ_TARGETS} PARENT_SCOPE)
 endfunction()
 
-# Every target includes fuzz/harness.h (which the regression test shares), so links all three.
-foreach(target fuzz_case_file fuzz_cli_values fuzz_png fuzz_checkpoint)
-  discsim_fuzz_target(${target} discsim_fuzz_case discsim_png)
+# Every target includes fuzz/harness.h (which the regression test shares), so links all of them.
+foreach(target fuzz_case_file fuzz_cli_values fuzz_png fuzz_checkpoint fuzz_run_checkpoint)
+  discsim_fuzz_target(${target} discsim_fuzz_case discsim_fuzz_checkpoint discsim_png)
 endforeach()
 # The image loader of classify/compare comes with regimes/image_io.h (branch images).
 if(EXISTS ${PROJECT_SOURCE_DIR}/regimes/image_io.h)

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -17,6 +18,7 @@
 
 #include "case_file.h"
 #include "case_options.h"
+#include "checkpoint.h"
 #include "physics/disc_setup.h"
 #include "render/png_io.h"
 
@@ -104,25 +106,87 @@ inline Outcome png(const std::uint8_t* data, std::size_t size) {
   }
 }
 
-/// World::loadState on a fresh world of the default disc case (its materials, settings and pan,
-/// as makeDiscWorld builds it but without filling it: the state replaces the beads), the bulk of
-/// a `discsim run` checkpoint; refusal: std::runtime_error. A state that is accepted must take a
-/// few steps without a memory error or UB.
-inline Outcome checkpoint(const std::uint8_t* data, std::size_t size) {
+/// A fresh world of the default disc case (its materials, settings and pan, as makeDiscWorld
+/// builds it but without filling it: a loaded state replaces the beads).
+inline std::unique_ptr<World> unfilledDiscWorld() {
   const DiscCase c;
-  World world(c.materials, c.world);
+  auto world = std::make_unique<World>(c.materials, c.world);
   DiscSpec spec = c.disc;
   spec.angularSpeed = 0.0;
-  world.setDisc(spec);
+  world->setDisc(spec);
+  return world;
+}
+
+/// World::loadState on unfilledDiscWorld(), the bulk of a `discsim run` checkpoint; refusal:
+/// std::runtime_error. A state that is accepted must take a few steps without a memory error or
+/// UB.
+inline Outcome checkpoint(const std::uint8_t* data, std::size_t size) {
+  const std::unique_ptr<World> world = unfilledDiscWorld();
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
   try {
-    world.loadState(in);
+    world->loadState(in);
   } catch (const std::runtime_error&) {
     return Outcome::Refused;
   }
-  for (int s = 0; s < 3; ++s) world.step();
-  (void)world.contactCounts();
+  for (int s = 0; s < 3; ++s) world->step();
+  (void)world->contactCounts();
   return Outcome::Accepted;
+}
+
+/// One whole checkpoint through readCheckpoint into an unfilled world (as checkpoint() builds
+/// it); refusal: CheckpointError, the only exception readCheckpoint documents (it rethrows the
+/// World's errors as one). An accepted checkpoint, written again by writeCheckpoint, must read
+/// back and then write the very same bytes. A container that readCheckpointPayload (the first
+/// thing readCheckpoint does, before it touches the world) refuses is refused without building a
+/// world: World's constructor (Bullet's broadphase) costs more than all the rest.
+inline Outcome readWholeCheckpoint(const std::string& bytes) {
+  try {
+    std::istringstream container(bytes, std::ios::binary);
+    (void)readCheckpointPayload(container);
+  } catch (const CheckpointError&) {
+    return Outcome::Refused;
+  }
+  RunState state;
+  const std::unique_ptr<World> world = unfilledDiscWorld();
+  std::istringstream in(bytes, std::ios::binary);
+  try {
+    readCheckpoint(in, state, *world);
+  } catch (const CheckpointError&) {
+    return Outcome::Refused;
+  }
+  std::ostringstream out(std::ios::binary);
+  writeCheckpoint(out, state, *world);
+  const std::string written = std::move(out).str();
+  RunState again;
+  const std::unique_ptr<World> other = unfilledDiscWorld();
+  std::istringstream back(written, std::ios::binary);
+  try {
+    readCheckpoint(back, again, *other);
+  } catch (const CheckpointError& e) {
+    throw std::logic_error(std::string("a written checkpoint does not read back: ") + e.what());
+  }
+  std::ostringstream rewritten(std::ios::binary);
+  writeCheckpoint(rewritten, again, *other);
+  if (std::move(rewritten).str() != written)
+    throw std::logic_error("a written checkpoint reads back as another checkpoint");
+  return Outcome::Accepted;
+}
+
+/// The whole checkpoint reader of `discsim run --resume`, readCheckpoint (container header and
+/// CRC-32s, RunState, World::loadState), on the bytes twice: as they are, and re-sealed - the
+/// bytes after the 32-byte header taken as the payload and given a correct header by the
+/// writer's own writeCheckpointPayload - so that mutated payloads get past the checksums to
+/// loadRunState and World::loadState. Each must be accepted or refused as readWholeCheckpoint
+/// says; the outcome returned is that of the bytes as they are.
+inline Outcome runCheckpoint(const std::uint8_t* data, std::size_t size) {
+  const std::string raw(reinterpret_cast<const char*>(data), size);
+  const Outcome outcome = readWholeCheckpoint(raw);
+  const std::size_t header = std::min(size, kCheckpointHeaderSize);
+  std::ostringstream sealed(std::ios::binary);
+  writeCheckpointPayload(sealed, std::string_view(raw).substr(header));
+  const std::string resealed = std::move(sealed).str();
+  if (resealed != raw) (void)readWholeCheckpoint(resealed);
+  return outcome;
 }
 
 }  // namespace discsim::fuzz

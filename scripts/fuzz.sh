@@ -19,10 +19,11 @@ cmake --build build-fuzz -j2 --target fuzz_targets
 
 # Largest input per target: a few times the largest seed.
 declare -A max_len=([fuzz_case_file]=8192 [fuzz_cli_values]=1024 [fuzz_png]=16384
-                    [fuzz_checkpoint]=65536 [fuzz_image_loader]=65536)
+                    [fuzz_checkpoint]=65536 [fuzz_run_checkpoint]=65536 [fuzz_image_loader]=65536)
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-  for t in fuzz_case_file fuzz_cli_values fuzz_png fuzz_checkpoint fuzz_image_loader; do
+  for t in fuzz_case_file fuzz_cli_values fuzz_png fuzz_checkpoint fuzz_run_checkpoint \
+           fuzz_image_loader; do
     [ -x "build-fuzz/fuzz/$t" ] && targets+=("$t")
   done
 fi

@@ -25,7 +25,8 @@ struct Target {
 const Target kTargets[] = {{"fuzz_case_file", fuzz::caseFile},
                            {"fuzz_cli_values", fuzz::cliValues},
                            {"fuzz_png", fuzz::png},
-                           {"fuzz_checkpoint", fuzz::checkpoint}};
+                           {"fuzz_checkpoint", fuzz::checkpoint},
+                           {"fuzz_run_checkpoint", fuzz::runCheckpoint}};
 
 std::vector<fs::path> filesIn(const fs::path& dir) {
   std::vector<fs::path> files;
