@@ -25,9 +25,11 @@ endfunction()
 foreach(target fuzz_case_file fuzz_cli_values fuzz_png fuzz_checkpoint fuzz_run_checkpoint)
   discsim_fuzz_target(${target} discsim_fuzz_case discsim_fuzz_checkpoint discsim_png)
 endforeach()
-# The image loader of classify/compare comes with regimes/image_io.h (branch images).
+# The image loader of classify/compare comes with regimes/image_io.h (branch images); its
+# fuzz/image_harness.h includes fuzz/harness.h.
 if(EXISTS ${PROJECT_SOURCE_DIR}/regimes/image_io.h)
-  discsim_fuzz_target(fuzz_image_loader discsim_regimes)
+  discsim_fuzz_target(fuzz_image_loader discsim_regimes discsim_fuzz_case discsim_fuzz_checkpoint
+                      discsim_png)
 endif()
 
 add_custom_target(fuzz_targets)

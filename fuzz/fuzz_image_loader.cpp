@@ -1,19 +1,13 @@
 // SPDX-License-Identifier: MIT
-// libFuzzer target: the image loader of `classify` and `compare` (regimes/image_io.h, OpenCV
-// imgcodecs: PNG, JPEG, ...) on bytes in memory. Built only when regimes/image_io.h exists (see
-// fuzz/CMakeLists.txt). A bad image may be refused only with std::invalid_argument (the
-// documented refusal of regimes/image_io.h) or std::runtime_error; anything else is a finding.
+// libFuzzer target: discsim::fuzz::imageLoader, the image loader of `classify` and `compare`
+// (regimes/image_io.h) on bytes in memory (fuzz/image_harness.h says what it does with an input).
+// Built only when regimes/image_io.h exists (see fuzz/CMakeLists.txt).
 #include <cstddef>
 #include <cstdint>
-#include <stdexcept>
 
-#include "regimes/image_io.h"
+#include "fuzz/image_harness.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  try {
-    (void)discsim::loadImageBytes(data, size);
-  } catch (const std::invalid_argument&) {
-  } catch (const std::runtime_error&) {
-  }
+  (void)discsim::fuzz::imageLoader(data, size);
   return 0;
 }

@@ -64,8 +64,18 @@ void checkDeclaredPngSize(const std::uint8_t* data, std::size_t size, const std:
                                 std::to_string(kMaxImageSide) + " px");
 }
 
+/// JPEG's start-of-image marker followed by the next marker's 0xff.
+bool isJpegSignature(const std::uint8_t* data, std::size_t size) {
+  return data != nullptr && size >= 3 && data[0] == 0xff && data[1] == 0xd8 && data[2] == 0xff;
+}
+
 cv::Mat decode(const std::uint8_t* data, std::size_t size, const std::string& what) {
   if (size == 0 || data == nullptr) throw std::invalid_argument(what + ": empty (no image data)");
+  // Only PNG and JPEG reach imdecode: it would hand anything else to whichever of its decoders
+  // claims it (DICOM, JPEG 2000, TIFF, ...), and GDCM's DICOM reader aborts the process on a
+  // failed assertion for a 132-byte file (fuzz/regressions/fuzz_image_loader/).
+  if (!isPngSignature(data, size) && !isJpegSignature(data, size))
+    throw std::invalid_argument(what + ": not a readable image (PNG or JPEG expected)");
   checkDeclaredPngSize(data, size, what);
   const cv::Mat buffer(1, static_cast<int>(size), CV_8U, const_cast<std::uint8_t*>(data));
   cv::Mat decoded;

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-// Loading the images the image classifier reads (renders and photographs): PNG, JPEG and the
-// other formats OpenCV's imgcodecs decodes, from a file or from bytes in memory (the fuzzer's
-// entry point). Pixels are returned as 8-bit BGR (OpenCV's order); an alpha channel is dropped
-// and a grey or 16-bit image converted.
+// Loading the images the image classifier reads (renders and photographs): PNG and JPEG, decoded
+// by OpenCV's imgcodecs, from a file or from bytes in memory (the fuzzer's entry point). Anything
+// else is refused by its signature before OpenCV sees it. Pixels are returned as 8-bit BGR
+// (OpenCV's order); an alpha channel is dropped and a grey or 16-bit image converted.
 #pragma once
 
 #include <cstddef>
@@ -17,7 +17,7 @@ inline constexpr int kMinImageSide = 64;
 inline constexpr int kMaxImageSide = 16384;
 
 /// Reads an image file. Throws std::invalid_argument naming the path when it does not exist, is
-/// not a decodable image or has a side outside [kMinImageSide, kMaxImageSide].
+/// not a decodable PNG or JPEG image or has a side outside [kMinImageSide, kMaxImageSide].
 cv::Mat loadImageFile(const std::filesystem::path& path);
 
 /// Decodes an image held in memory (`size` bytes at `data`; `data` may be null when size is 0).

@@ -79,5 +79,20 @@ TEST(ImageIo, BadBytesAndFilesAreRefusedNamingThem) {
   std::filesystem::remove(text);
 }
 
+TEST(ImageIo, OnlyPngAndJpegReachTheDecoders) {
+  // A BMP that OpenCV would decode, and the start of a DICOM file (128-byte preamble, "DICM"):
+  // GDCM's reader, behind imdecode, aborted the process on such a file (found by fuzzing).
+  const cv::Mat img(80, 80, CV_8UC3, cv::Scalar(1, 2, 3));
+  std::vector<uchar> bmp;
+  ASSERT_TRUE(cv::imencode(".bmp", img, bmp));
+  EXPECT_NE(errorOf([&] { loadImageBytes(bmp.data(), bmp.size()); }).find("PNG or JPEG expected"),
+            std::string::npos);
+  std::vector<std::uint8_t> dicom(128, '*');
+  for (char c : {'D', 'I', 'C', 'M'}) dicom.push_back(static_cast<std::uint8_t>(c));
+  EXPECT_NE(
+      errorOf([&] { loadImageBytes(dicom.data(), dicom.size()); }).find("PNG or JPEG expected"),
+      std::string::npos);
+}
+
 }  // namespace
 }  // namespace discsim
