@@ -233,7 +233,8 @@ void World::loadState(std::istream& in) {
       throw std::runtime_error("state file corrupt (neighbour list)");
     for (std::size_t i = 0; i < n; ++i) {
       const int begin = list.rowStart[i], end = list.rowStart[i + 1];
-      if (end < begin) throw std::runtime_error("state file corrupt (neighbour list)");
+      if (end < begin || end > static_cast<int>(pairs))
+        throw std::runtime_error("state file corrupt (neighbour list)");
       for (int k = begin; k < end; ++k) {
         const int j = list.partner[static_cast<std::size_t>(k)];
         if (j <= static_cast<int>(i) || static_cast<std::uint64_t>(j) >= n ||
