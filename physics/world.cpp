@@ -537,9 +537,7 @@ void World::computeForces() {
   const std::size_t slots = wallSlots();
   if (pool_->size() > 1) pairForce_.resize(neighbors_.pairCount());
   tallies_.assign(static_cast<std::size_t>(pool_->size()), ForceTally{});
-  while (batches_.size() < tallies_.size()) batches_.push_back(std::make_unique<PairBatch>());
-  touchPair_.resize(tallies_.size());
-  touchRow_.resize(tallies_.size());
+  while (scratch_.size() < tallies_.size()) scratch_.push_back(std::make_unique<ThreadScratch>());
   const Eigen::Vector3d omega = disc_ ? disc_->angularVelocity() : Eigen::Vector3d::Zero();
 
   // Each bead's force and torque are summed in one fixed order: gravity, the pairs in which it is
@@ -562,7 +560,7 @@ void World::computeForces() {
   // then applied in pair order, so each bead still sums them in the fixed order above.
   pool_->parallelFor(n, kRowGrain, [&](std::size_t rowBegin, std::size_t rowEnd, int thread) {
     ForceTally tally;
-    PairBatch& b = *batches_[static_cast<std::size_t>(thread)];
+    PairBatch& b = scratch_[static_cast<std::size_t>(thread)]->batch;
     int pairOf[PairBatch::kLanes];
     std::size_t beadI[PairBatch::kLanes], beadJ[PairBatch::kLanes];
     b.count = 0;
@@ -620,8 +618,8 @@ void World::computeForces() {
     // a branch would mispredict half the time): every candidate is written to the list and the
     // list only advances past the touching ones. The partner a few pairs ahead is prefetched,
     // since partners are scattered through the bead arrays.
-    std::vector<int>& touchPair = touchPair_[static_cast<std::size_t>(thread)];
-    std::vector<int>& touchRow = touchRow_[static_cast<std::size_t>(thread)];
+    std::vector<int>& touchPair = scratch_[static_cast<std::size_t>(thread)]->touchPair;
+    std::vector<int>& touchRow = scratch_[static_cast<std::size_t>(thread)]->touchRow;
     const int pairBegin = neighbors_.rowStart[rowBegin], pairEnd = neighbors_.rowStart[rowEnd];
     touchPair.resize(static_cast<std::size_t>(pairEnd - pairBegin) + 1);
     touchRow.resize(touchPair.size());
@@ -711,7 +709,7 @@ void World::computeForces() {
   // 2. Each bead: its pair forces gathered (team) and its wall contacts.
   pool_->parallelFor(n, kBeadGrain, [&](std::size_t beadBegin, std::size_t beadEnd, int thread) {
     ForceTally tally;
-    PairBatch& b = *batches_[static_cast<std::size_t>(thread)];
+    PairBatch& b = scratch_[static_cast<std::size_t>(thread)]->batch;
     std::size_t wallBead[PairBatch::kLanes], wallSlot[PairBatch::kLanes];
     b.count = 0;
     auto flushWalls = [&] {

@@ -146,12 +146,16 @@ class World {
   std::vector<std::pair<int, int>> rawPairs_, filteredPairs_;
   std::vector<int> discBeads_;
   std::vector<Eigen::Vector3d> positionAtBuild_;
-  std::vector<ContactHistory> wallHistory_;             ///< (N x wallSlots)
-  std::vector<std::uint8_t> wallTouching_;              ///< (N x wallSlots)
-  std::vector<PairForce> pairForce_;                    ///< (P) this step's pair contributions
-  std::vector<ForceTally> tallies_;                     ///< (threads)
-  std::vector<std::unique_ptr<PairBatch>> batches_;     ///< (threads) pair-loop scratch
-  std::vector<std::vector<int>> touchPair_, touchRow_;  ///< (threads) touching pairs, their rows
+  std::vector<ContactHistory> wallHistory_;  ///< (N x wallSlots)
+  std::vector<std::uint8_t> wallTouching_;   ///< (N x wallSlots)
+  std::vector<PairForce> pairForce_;         ///< (P) this step's pair contributions
+  std::vector<ForceTally> tallies_;          ///< (threads)
+  /// A thread's scratch for the contact loops, on cache lines of its own.
+  struct alignas(64) ThreadScratch {
+    PairBatch batch;
+    std::vector<int> touchPair, touchRow;  ///< touching pairs of a chunk and their rows
+  };
+  std::vector<std::unique_ptr<ThreadScratch>> scratch_;  ///< (threads)
   std::vector<std::uint8_t> beadStatus_;  ///< (N) 1 = non-finite, 2 = left the pan, this step
   std::vector<double> blockKinetic_, blockPotential_;  ///< energy partial sums (blocks)
   std::vector<int> blockFlagged_;                      ///< beads with a status, per block
