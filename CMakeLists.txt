@@ -33,6 +33,9 @@ if(DISCSIM_SANITIZE)
   # instruments it; the optimised non-sanitized build keeps the warning as an error.
   add_compile_options(-Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
+  # One code path under the sanitizers: no per-CPU function versions (their ifunc resolvers run
+  # at load time, before the sanitizer runtime is set up).
+  add_compile_definitions(DISCSIM_NO_CLONES)
 endif()
 if(DISCSIM_NATIVE)
   add_compile_options(-march=native)
