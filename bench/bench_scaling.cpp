@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "case_file.h"
@@ -42,7 +43,8 @@ struct Result {
       residentPerBead;
 };
 
-Result measure(long target, int threads, double settle, double warmup, double seconds) {
+Result measure(long target, int threads, double settle, double warmup, double seconds,
+               discsim::BroadphaseKind broadphase) {
   const double scale = std::cbrt(static_cast<double>(target) / 4306.0);
   discsim::CaseConfig config;
   config.set("run.fill_degree_percent", discsim::CaseValue(5.0));
@@ -53,6 +55,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   config.set("run.settle_max_s", discsim::CaseValue(settle));
   discsim::DiscCase c = config.toDiscCase();
   c.world.threads = threads;
+  c.world.broadphase = broadphase;
   const long before = currentRssKiB();
   auto world = discsim::makeDiscWorld(c);
   discsim::settleBed(*world, c);
@@ -82,8 +85,12 @@ int main(int argc, char** argv) {
   CLI::App app{"bench_scaling - particle-steps/s and memory from 1 000 to 100 000 beads"};
   std::vector<long> sizes{1000, 5000, 20000, 100000};
   int threads = 1;
+  std::string broadphase = "sap";
   double settle = 0.2, warmup = 0.1, seconds = 0.04;
   app.add_option("--beads", sizes, "bead counts (list)")->delimiter(',')->capture_default_str();
+  app.add_option("--broadphase", broadphase, "Bullet broadphase: sap (sweep and prune), dbvt")
+      ->check(CLI::IsMember({"sap", "dbvt"}))
+      ->capture_default_str();
   app.add_option("--threads", threads, "worker threads")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
@@ -102,7 +109,9 @@ int main(int argc, char** argv) {
     const pid_t child = fork();
     if (child == 0) {
       close(fds[0]);
-      const Result r = measure(target, threads, settle, warmup, seconds);
+      const Result r = measure(target, threads, settle, warmup, seconds,
+                               broadphase == "dbvt" ? discsim::BroadphaseKind::DynamicTree
+                                                    : discsim::BroadphaseKind::SweepAndPrune);
       if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(1);
       _exit(0);
     }
