@@ -8,6 +8,8 @@
 // --measure/--reps simulated seconds each), so that on a shared, noisy machine they all see the
 // same load; the median round is reported. The last column hashes the final bead state, so
 // variants that differ only in thread count must show the same hash (bit-identical runs).
+// "guard-us" is the time per step of the numerical guards (physics/health_check.h), which the
+// timed loop runs after every step as `discsim run` does; us/step includes it.
 //
 //   bench_disc [--fd 2,5] [--ai 50] [--rs 10] [--warmup 1.0] [--measure 0.5] [--skin 0.5e-3]
 //              [--broadphase sap,dbvt] [--threads 1,2] [--reps 5]
@@ -22,6 +24,7 @@
 #include <vector>
 
 #include "case_file.h"
+#include "physics/health_check.h"
 
 namespace {
 
@@ -31,7 +34,8 @@ struct Variant {
   int threads = 1;
   discsim::DiscCase c;
   std::unique_ptr<discsim::World> world;
-  std::vector<double> rate, wall, cpu, bp, fo, in;  // per round
+  std::vector<double> rate, wall, cpu, bp, fo, in, guard;  // per round
+  std::unique_ptr<discsim::HealthCheck> health;
   long steps = 0, builds = 0;
 };
 
@@ -125,6 +129,7 @@ int main(int argc, char** argv) {
           discsim::settleBed(*v.world, v.c);
           v.world->disc()->setAngularSpeed(v.c.spinSpeed);
           v.world->advance(warmup);
+          v.health = std::make_unique<discsim::HealthCheck>(*v.world, v.c.spinSpeed);
           variants.push_back(std::move(v));
         }
 
@@ -134,8 +139,19 @@ int main(int argc, char** argv) {
       const discsim::StepDiagnostics before = v.world->diagnostics();
       const auto t0 = std::chrono::steady_clock::now();
       const double cpu0 = processCpuSeconds();
-      for (long s = 0; s < stepsPerRound; ++s) v.world->step();
+      double guard = 0.0;
+      for (long s = 0; s < stepsPerRound; ++s) {
+        v.world->step();
+        // The numerical guards, as `discsim run` calls them after every step.
+        const auto g0 = std::chrono::steady_clock::now();
+        if (const discsim::HealthReport r = v.health->check(*v.world)) {
+          std::fprintf(stderr, "health check fired: %s\n", r.message.c_str());
+          return 4;
+        }
+        guard += std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
+      }
       v.cpu.push_back(processCpuSeconds() - cpu0);
+      v.guard.push_back(guard);
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const discsim::StepDiagnostics& d = v.world->diagnostics();
@@ -149,10 +165,10 @@ int main(int argc, char** argv) {
       v.builds += d.listBuilds - before.listBuilds;
     }
 
-  std::printf("%6s %6s %7s %5s %3s %10s %8s %9s %9s %6s %6s %6s %9s %9s %10s %8s %18s\n", "FD%",
+  std::printf("%6s %6s %7s %5s %3s %10s %8s %9s %9s %8s %6s %6s %6s %9s %9s %10s %8s %18s\n", "FD%",
               "beads", "skin_mm", "bp", "thr", "Mpsteps/s", "min-max", "us/step", "cpu-us/st",
-              "bp%", "force%", "integ%", "steps/bld", "ms/build", "pairs/bead", "cache/bd",
-              "state hash");
+              "guard-us", "bp%", "force%", "integ%", "steps/bld", "ms/build", "pairs/bead",
+              "cache/bd", "state hash");
   for (const Variant& v : variants) {
     const discsim::StepDiagnostics& d = v.world->diagnostics();
     const double n = static_cast<double>(v.world->particles().size());
@@ -161,14 +177,16 @@ int main(int argc, char** argv) {
     const double staged = bp + fo + in;
     const double buildsPerRound = static_cast<double>(v.builds) / reps;
     std::printf(
-        "%6.2f %6.0f %7.3f %5s %3d %10.2f %4.1f-%-4.1f %8.1f %9.1f %6.1f %6.1f %6.1f %9.1f %9.3f "
+        "%6.2f %6.0f %7.3f %5s %3d %10.2f %4.1f-%-4.1f %8.1f %9.1f %8.2f %6.1f %6.1f %6.1f %9.1f "
+        "%9.3f "
         "%10.2f "
         "%8.2f %18llx\n",
         v.fd, n, v.skin * 1e3,
         v.broadphase == discsim::BroadphaseKind::SweepAndPrune ? "sap" : "dbvt", v.threads,
         1e-6 * rate, 1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
         1e-6 * *std::max_element(v.rate.begin(), v.rate.end()), 1e6 * n / rate,
-        1e6 * median(v.cpu) / static_cast<double>(stepsPerRound), 100 * bp / staged,
+        1e6 * median(v.cpu) / static_cast<double>(stepsPerRound),
+        1e6 * median(v.guard) / static_cast<double>(stepsPerRound), 100 * bp / staged,
         100 * fo / staged, 100 * in / staged,
         v.builds > 0 ? static_cast<double>(v.steps) / static_cast<double>(v.builds) : 0.0,
         buildsPerRound > 0 ? 1e3 * bp / buildsPerRound : 0.0, d.candidatePairsPerBead,
