@@ -661,46 +661,44 @@ void World::computeForces() {
         continue;
       }
       const Eigen::Vector3d d = p.position[i] - p.position[j];
-      {
-        const double ri = p.radius[i];
-        const int l = b.count++;
-        pairOf[l] = k;
-        beadI[l] = i;
-        beadJ[l] = j;
-        b.dx[l] = d.x();
-        b.dy[l] = d.y();
-        b.dz[l] = d.z();
-        b.radiusI[l] = ri;
-        b.radiusJ[l] = p.radius[j];
-        b.invMassSum[l] = invMassSum;
-        b.invInertiaSum[l] = p.invInertia[i] + p.invInertia[j];
-        const Eigen::Vector3d& vi = p.velocity[i];
-        const Eigen::Vector3d& vj = p.velocity[j];
-        const Eigen::Vector3d& wi = p.angularVelocity[i];
-        const Eigen::Vector3d& wj = p.angularVelocity[j];
-        b.vix[l] = vi.x();
-        b.viy[l] = vi.y();
-        b.viz[l] = vi.z();
-        b.vjx[l] = vj.x();
-        b.vjy[l] = vj.y();
-        b.vjz[l] = vj.z();
-        b.wix[l] = wi.x();
-        b.wiy[l] = wi.y();
-        b.wiz[l] = wi.z();
-        b.wjx[l] = wj.x();
-        b.wjy[l] = wj.y();
-        b.wjz[l] = wj.z();
-        const ContactHistory& h = neighbors_.history[k];
-        b.sx[l] = h.shear.x();
-        b.sy[l] = h.shear.y();
-        b.sz[l] = h.shear.z();
-        if constexpr (kRolling == rolling::Model::Epsd2) {
-          b.qx[l] = h.rollingTorque.x();
-          b.qy[l] = h.rollingTorque.y();
-          b.qz[l] = h.rollingTorque.z();
-        }
-        if (b.count == PairBatch::kLanes) flush();
+      const double ri = p.radius[i];
+      const int l = b.count++;
+      pairOf[l] = k;
+      beadI[l] = i;
+      beadJ[l] = j;
+      b.dx[l] = d.x();
+      b.dy[l] = d.y();
+      b.dz[l] = d.z();
+      b.radiusI[l] = ri;
+      b.radiusJ[l] = p.radius[j];
+      b.invMassSum[l] = invMassSum;
+      b.invInertiaSum[l] = p.invInertia[i] + p.invInertia[j];
+      const Eigen::Vector3d& vi = p.velocity[i];
+      const Eigen::Vector3d& vj = p.velocity[j];
+      const Eigen::Vector3d& wi = p.angularVelocity[i];
+      const Eigen::Vector3d& wj = p.angularVelocity[j];
+      b.vix[l] = vi.x();
+      b.viy[l] = vi.y();
+      b.viz[l] = vi.z();
+      b.vjx[l] = vj.x();
+      b.vjy[l] = vj.y();
+      b.vjz[l] = vj.z();
+      b.wix[l] = wi.x();
+      b.wiy[l] = wi.y();
+      b.wiz[l] = wi.z();
+      b.wjx[l] = wj.x();
+      b.wjy[l] = wj.y();
+      b.wjz[l] = wj.z();
+      const ContactHistory& h = neighbors_.history[k];
+      b.sx[l] = h.shear.x();
+      b.sy[l] = h.shear.y();
+      b.sz[l] = h.shear.z();
+      if constexpr (kRolling == rolling::Model::Epsd2) {
+        b.qx[l] = h.rollingTorque.x();
+        b.qy[l] = h.rollingTorque.y();
+        b.qz[l] = h.rollingTorque.z();
       }
+      if (b.count == PairBatch::kLanes) flush();
     }
     if (b.count > 0) flush();
     tallies_[static_cast<std::size_t>(thread)].merge(tally);
