@@ -39,20 +39,6 @@ struct Variant {
   long steps = 0, builds = 0;
 };
 
-/// FNV-1a over the raw bytes of the beads' positions, velocities and angular velocities: equal
-/// hashes mean bit-identical trajectories (e.g. across thread counts or builds).
-std::uint64_t stateHash(const discsim::World& w) {
-  std::uint64_t h = 1469598103934665603ULL;
-  auto mix = [&](const std::vector<Eigen::Vector3d>& v) {
-    const auto* bytes = reinterpret_cast<const unsigned char*>(v.data());
-    for (std::size_t k = 0; k < v.size() * sizeof(v[0]); ++k) h = (h ^ bytes[k]) * 1099511628211ULL;
-  };
-  mix(w.particles().position);
-  mix(w.particles().velocity);
-  mix(w.particles().angularVelocity);
-  return h;
-}
-
 /// CPU time of the whole process, all threads (unit: s). On a loaded machine it leaves out the
 /// time the benchmark waited for a core, which the wall clock counts.
 double processCpuSeconds() {
@@ -190,7 +176,7 @@ int main(int argc, char** argv) {
         100 * fo / staged, 100 * in / staged,
         v.builds > 0 ? static_cast<double>(v.steps) / static_cast<double>(v.builds) : 0.0,
         buildsPerRound > 0 ? 1e3 * bp / buildsPerRound : 0.0, d.candidatePairsPerBead,
-        d.cachePairsPerBead, static_cast<unsigned long long>(stateHash(*v.world)));
+        d.cachePairsPerBead, static_cast<unsigned long long>(stateHash(v.world->particles())));
   }
   return 0;
 }

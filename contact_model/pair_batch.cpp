@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "contact_model/cpu_dispatch.h"
+
 namespace discsim {
 
 namespace {
@@ -177,14 +179,7 @@ template <rolling::Model kRolling, bool kWall>
 
 }  // namespace
 
-// One body per rolling model; each is compiled for plain x86-64 and for the AVX2 and AVX-512
-// levels, and the dynamic loader binds the best one the CPU runs (GCC function multi-versioning).
-// Without contraction (-ffp-contract=off) all versions give the same bits.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(DISCSIM_NO_CLONES)
-#define DISCSIM_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
-#else
-#define DISCSIM_CLONES
-#endif
+// One body per rolling model, each built for every CPU level (cpu_dispatch.h).
 
 namespace {
 template <bool kWall>

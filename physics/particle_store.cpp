@@ -36,4 +36,16 @@ void ParticleStore::lockRotation(std::size_t i) {
   angularVelocity[i].setZero();
 }
 
+std::uint64_t stateHash(const ParticleStore& p) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](const std::vector<Eigen::Vector3d>& v) {
+    const auto* bytes = reinterpret_cast<const unsigned char*>(v.data());
+    for (std::size_t k = 0; k < v.size() * sizeof(v[0]); ++k) h = (h ^ bytes[k]) * 1099511628211ULL;
+  };
+  mix(p.position);
+  mix(p.velocity);
+  mix(p.angularVelocity);
+  return h;
+}
+
 }  // namespace discsim

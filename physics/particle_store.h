@@ -36,4 +36,8 @@ struct ParticleStore {
   void lockRotation(std::size_t i);
 };
 
+/// FNV-1a over the raw bytes of the beads' positions, velocities and angular velocities: equal
+/// hashes mean bit-identical trajectories (across thread counts, builds or code changes).
+std::uint64_t stateHash(const ParticleStore& p);
+
 }  // namespace discsim

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "contact_model/cpu_dispatch.h"
+
 namespace discsim::verlet {
 
 namespace {
@@ -100,12 +102,6 @@ template <bool kEdem>
 }
 
 }  // namespace
-
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(DISCSIM_NO_CLONES)
-#define DISCSIM_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
-#else
-#define DISCSIM_CLONES
-#endif
 
 namespace {
 DISCSIM_CLONES void firstHalfEdem(const BeadArrays& a, std::size_t b, std::size_t e, double dt,

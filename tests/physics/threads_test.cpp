@@ -12,19 +12,6 @@
 namespace discsim {
 namespace {
 
-/// FNV-1a over the raw bytes of the bead state.
-std::uint64_t stateHash(const World& w) {
-  std::uint64_t h = 1469598103934665603ULL;
-  auto mix = [&](const std::vector<Eigen::Vector3d>& v) {
-    const auto* bytes = reinterpret_cast<const unsigned char*>(v.data());
-    for (std::size_t k = 0; k < v.size() * sizeof(v[0]); ++k) h = (h ^ bytes[k]) * 1099511628211ULL;
-  };
-  mix(w.particles().position);
-  mix(w.particles().velocity);
-  mix(w.particles().angularVelocity);
-  return h;
-}
-
 struct Outcome {
   std::uint64_t hash;
   double kinetic, maxForce;
@@ -42,7 +29,7 @@ Outcome runWith(int threads, rolling::Model model) {
   world->disc()->setAngularSpeed(4.0);
   world->advance(0.02);
   const StepDiagnostics& d = world->diagnostics();
-  return {stateHash(*world), d.kineticEnergy, d.maxForcePP, d.contactsPP};
+  return {stateHash(world->particles()), d.kineticEnergy, d.maxForcePP, d.contactsPP};
 }
 
 TEST(Threads, TrajectoryIsBitIdenticalForOneTwoAndThreeThreads) {
