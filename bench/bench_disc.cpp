@@ -151,10 +151,10 @@ int main(int argc, char** argv) {
       v.builds += d.listBuilds - before.listBuilds;
     }
 
-  std::printf("%6s %6s %7s %5s %3s %10s %8s %9s %9s %8s %6s %6s %6s %9s %9s %10s %7s %8s %18s\n",
-              "FD%", "beads", "skin_mm", "bp", "thr", "Mpsteps/s", "min-max", "us/step",
-              "cpu-us/st", "guard-us", "bp%", "force%", "integ%", "steps/bld", "ms/build",
-              "pairs/bead", "cross%", "cache/bd", "state hash");
+  std::printf("%6s %6s %7s %5s %3s %10s %8s %9s %9s %8s %6s %6s %6s %9s %9s %10s %8s %18s\n", "FD%",
+              "beads", "skin_mm", "bp", "thr", "Mpsteps/s", "min-max", "us/step", "cpu-us/st",
+              "guard-us", "bp%", "force%", "integ%", "steps/bld", "ms/build", "pairs/bead",
+              "cache/bd", "state hash");
   for (const Variant& v : variants) {
     const discsim::StepDiagnostics& d = v.world->diagnostics();
     const double n = static_cast<double>(v.world->particles().size());
@@ -165,7 +165,7 @@ int main(int argc, char** argv) {
     std::printf(
         "%6.2f %6.0f %7.3f %5s %3d %10.2f %4.1f-%-4.1f %8.1f %9.1f %8.2f %6.1f %6.1f %6.1f %9.1f "
         "%9.3f "
-        "%10.2f %7.1f "
+        "%10.2f "
         "%8.2f %18llx\n",
         v.fd, n, v.skin * 1e3,
         v.broadphase == discsim::BroadphaseKind::SweepAndPrune ? "sap" : "dbvt", v.threads,
@@ -176,8 +176,6 @@ int main(int argc, char** argv) {
         100 * fo / staged, 100 * in / staged,
         v.builds > 0 ? static_cast<double>(v.steps) / static_cast<double>(v.builds) : 0.0,
         buildsPerRound > 0 ? 1e3 * bp / buildsPerRound : 0.0, d.candidatePairsPerBead,
-        100.0 * static_cast<double>(v.world->neighbors().crossPair.size()) /
-            static_cast<double>(std::max<std::size_t>(1, v.world->neighbors().pairCount())),
         d.cachePairsPerBead, static_cast<unsigned long long>(stateHash(v.world->particles())));
   }
   return 0;

@@ -50,29 +50,21 @@ void NeighborList::rebuild(std::size_t n, const std::vector<std::pair<int, int>>
   // The old list's histories (48 bytes a pair) are not kept between rebuilds: a fresh array each
   // time costs a few page faults per rebuild and saves ~150 bytes per bead.
   std::vector<ContactHistory>().swap(scratchHistory_);
-  buildCrossPairs(n);
+  buildColumns(n);
 }
 
-void NeighborList::buildCrossPairs(std::size_t n) {
+void NeighborList::buildColumns(std::size_t n) {
+  columnStart.assign(n + 1, 0);
+  for (const int j : partner) ++columnStart[static_cast<std::size_t>(j) + 1];
+  for (std::size_t j = 0; j < n; ++j) columnStart[j + 1] += columnStart[j];
+  pairIndex.resize(partner.size());
+  std::vector<int>& fill = scratchStart_;  // free after the swap above
+  fill.assign(columnStart.begin(), columnStart.end() - 1);
+  // Rows are visited by increasing i, so each column comes out sorted by i.
   const std::size_t rows = rowStart.empty() ? 0 : rowStart.size() - 1;
-  auto cross = [](std::size_t i, int j) { return static_cast<int>(i) / kBlock != j / kBlock; };
-  crossStart.assign(n + 1, 0);
   for (std::size_t i = 0; i < rows; ++i)
     for (int k = rowStart[i]; k < rowStart[i + 1]; ++k)
-      if (cross(i, partner[k])) ++crossStart[static_cast<std::size_t>(partner[k]) + 1];
-  for (std::size_t j = 0; j < n; ++j) crossStart[j + 1] += crossStart[j];
-  crossSlot.assign(partner.size(), -1);
-  crossPair.resize(static_cast<std::size_t>(crossStart[n]));
-  std::vector<int>& fill = scratchStart_;  // free after rebuild's swap
-  fill.assign(crossStart.begin(), crossStart.end() - 1);
-  // Rows are visited by increasing i, so each partner's slots come out sorted by i.
-  for (std::size_t i = 0; i < rows; ++i)
-    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
-      if (!cross(i, partner[k])) continue;
-      const int s = fill[static_cast<std::size_t>(partner[k])]++;
-      crossSlot[static_cast<std::size_t>(k)] = s;
-      crossPair[static_cast<std::size_t>(s)] = k;
-    }
+      pairIndex[static_cast<std::size_t>(fill[static_cast<std::size_t>(partner[k])]++)] = k;
 }
 
 }  // namespace discsim

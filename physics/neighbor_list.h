@@ -20,24 +20,19 @@ struct NeighborList {
   std::vector<int> partner;             ///< j of each pair, j > i       (P)
   std::vector<ContactHistory> history;  ///< per pair                    (P)
   std::vector<std::uint8_t> touching;   ///< in contact at the last step (P)
-  // Forces are summed block by block: block b holds the rows [b kBlock, (b+1) kBlock), a fixed
-  // split whatever the number of threads. A pair whose partner j lies in a later block than i is
-  // a cross pair: its contribution to j is kept in a slot and added after the blocks' own sums.
-  // The slots of the cross pairs with partner j are crossStart[j] .. crossStart[j+1], by
-  // increasing i.
-  static constexpr int kBlock = 256;
-  std::vector<int> crossSlot;   ///< slot of each pair, -1 inside one block (P)
-  std::vector<int> crossStart;  ///< (N+1)
-  std::vector<int> crossPair;   ///< pair of each slot                       (cross pairs)
+  // The transpose, for gathering each bead's forces in a fixed order: the pairs in which bead j
+  // is the partner are pairIndex[columnStart[j] .. columnStart[j+1]), by increasing i.
+  std::vector<int> columnStart;  ///< (N+1)
+  std::vector<int> pairIndex;    ///< (P)
 
   std::size_t pairCount() const { return partner.size(); }
 
   /// Replaces the list with `pairs` (i < j, any order, no duplicates needed), keeping the history
   /// of every pair present in both lists.
   void rebuild(std::size_t particleCount, const std::vector<std::pair<int, int>>& pairs);
-  /// Recomputes crossSlot/crossStart/crossPair from rowStart/partner (rebuild does it; loading a
-  /// saved list needs it).
-  void buildCrossPairs(std::size_t particleCount);
+  /// Recomputes columnStart/pairIndex from rowStart/partner (rebuild does it; loading a saved
+  /// list needs it).
+  void buildColumns(std::size_t particleCount);
 
  private:
   std::vector<int> scratchStart_, scratchPartner_;

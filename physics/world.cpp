@@ -276,7 +276,7 @@ void World::loadState(std::istream& in) {
   neighbors_.partner = std::move(list.partner);
   neighbors_.history = std::move(list.history);
   neighbors_.touching = std::move(list.touching);
-  neighbors_.buildCrossPairs(static_cast<std::size_t>(n));
+  neighbors_.buildColumns(static_cast<std::size_t>(n));
   discBeads_ = std::move(discBeads);
   positionAtBuild_ = std::move(positionAtBuild);
   wallHistory_ = std::move(wallHistory);
@@ -384,6 +384,7 @@ namespace {
 // bit for bit, whatever the number of threads.
 constexpr std::size_t kEnergyBlock = 512;
 constexpr std::size_t kBeadGrain = 512;  ///< beads per chunk of work
+constexpr std::size_t kRowGrain = 128;   ///< Verlet-list rows per chunk of work
 }  // namespace
 
 verlet::BeadArrays World::beadArrays() {
@@ -534,29 +535,30 @@ void World::computeForces() {
   const double dt = settings_.timeStep;
   const Eigen::Vector3d g = settings_.gravity;
   const std::size_t slots = wallSlots();
-  crossForce_.resize(neighbors_.crossPair.size());
+  if (pool_->size() > 1) pairForce_.resize(neighbors_.pairCount());
   tallies_.assign(static_cast<std::size_t>(pool_->size()), ForceTally{});
   while (scratch_.size() < tallies_.size()) scratch_.push_back(std::make_unique<ThreadScratch>());
   const Eigen::Vector3d omega = disc_ ? disc_->angularVelocity() : Eigen::Vector3d::Zero();
 
-  // Each bead's force and torque are summed in one fixed order, whatever the number of threads:
-  // gravity; the pairs of its block (NeighborList::kBlock rows) in pair order, i.e. those in
-  // which it is the partner j by increasing i, then its own row by increasing j; the cross pairs
-  // from earlier blocks, by increasing i; the pan's features; the plane walls. A block's rows
-  // are one chunk of work, so a thread adds in-block contributions to both beads as it goes and
-  // keeps only the cross pairs' share of their partner (crossForce_), which each bead gathers in
-  // step 2. The same additions in the same order: the same bits with 1 or N threads.
-
-  // 1. Particle-particle contacts over the Verlet list, each pair once. Touching pairs are
-  // gathered into batches and evaluated by the vectorised law (pair_batch.h); the results are
-  // then applied in pair order, so each bead still sums them in the fixed order above.
-  constexpr std::size_t kBlock = NeighborList::kBlock;
-  pool_->parallelFor(n, kBlock, [&](std::size_t rowBegin, std::size_t rowEnd, int thread) {
-    for (std::size_t i = rowBegin; i < rowEnd; ++i) {
+  // Each bead's force and torque are summed in one fixed order: gravity, the pairs in which it is
+  // the partner j (by increasing i), the pairs of its own row (by increasing j), the pan's
+  // features, the plane walls. One thread gets that order by adding each pair's contribution to
+  // both beads as it goes ("direct"); a team keeps each pair's contribution (pairForce_) and each
+  // bead then gathers its column and its row. The same additions in the same order: the same
+  // bits, and the single-thread run is spared the per-pair buffer's memory traffic.
+  const bool direct = pool_->size() == 1;
+  if (direct) {
+    for (std::size_t i = 0; i < n; ++i) {
       p.force[i] = p.mass[i] * g;
       p.torque[i].setZero();
       p.rollingBudget[i] = 0.0;
     }
+  }
+
+  // 1. Particle-particle contacts over the Verlet list, each pair once. Touching pairs are
+  // gathered into batches and evaluated by the vectorised law (pair_batch.h); the results are
+  // then applied in pair order, so each bead still sums them in the fixed order above.
+  pool_->parallelFor(n, kRowGrain, [&](std::size_t rowBegin, std::size_t rowEnd, int thread) {
     ForceTally tally;
     PairBatch& b = scratch_[static_cast<std::size_t>(thread)]->batch;
     int pairOf[PairBatch::kLanes];
@@ -575,19 +577,22 @@ void World::computeForces() {
         const Eigen::Vector3d force(b.fx[l], b.fy[l], b.fz[l]);
         const Eigen::Vector3d torqueI(b.tix[l], b.tiy[l], b.tiz[l]);
         const Eigen::Vector3d torqueJ(b.tjx[l], b.tjy[l], b.tjz[l]);
-        p.force[i] += force;
-        p.torque[i] += torqueI;
-        if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += b.budgetI[l];
-        const int slot = neighbors_.crossSlot[static_cast<std::size_t>(k)];
-        if (slot < 0) {
+        if (direct) {
+          p.force[i] += force;
           p.force[j] -= force;
+          p.torque[i] += torqueI;
           p.torque[j] += torqueJ;
-          if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[j] += b.budgetJ[l];
+          if constexpr (kRolling == rolling::Model::Edem) {
+            p.rollingBudget[i] += b.budgetI[l];
+            p.rollingBudget[j] += b.budgetJ[l];
+          }
         } else {
-          CrossForce& cf = crossForce_[static_cast<std::size_t>(slot)];
-          cf.force = force;
-          cf.torque = torqueJ;
-          cf.budget = b.budgetJ[l];
+          PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
+          pf.force = force;
+          pf.torqueI = torqueI;
+          pf.torqueJ = torqueJ;
+          pf.budgetI = b.budgetI[l];
+          pf.budgetJ = b.budgetJ[l];
         }
         ++tally.contactsPP;
         const double fmag2 = b.force2[l];
@@ -699,7 +704,7 @@ void World::computeForces() {
     tallies_[static_cast<std::size_t>(thread)].merge(tally);
   });
 
-  // 2. Each bead: its cross pairs' contributions and its wall contacts.
+  // 2. Each bead: its pair forces gathered (team) and its wall contacts.
   pool_->parallelFor(n, kBeadGrain, [&](std::size_t beadBegin, std::size_t beadEnd, int thread) {
     ForceTally tally;
     PairBatch& b = scratch_[static_cast<std::size_t>(thread)]->batch;
@@ -732,12 +737,27 @@ void World::computeForces() {
       b.count = 0;
     };
     for (std::size_t i = beadBegin; i < beadEnd; ++i) {
-      for (int s = neighbors_.crossStart[i]; s < neighbors_.crossStart[i + 1]; ++s) {
-        if (!neighbors_.touching[static_cast<std::size_t>(neighbors_.crossPair[s])]) continue;
-        const CrossForce& cf = crossForce_[static_cast<std::size_t>(s)];
-        p.force[i] -= cf.force;
-        p.torque[i] += cf.torque;
-        if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += cf.budget;
+      if (!direct) {
+        Eigen::Vector3d f = p.mass[i] * g, t = Eigen::Vector3d::Zero();
+        double budget = 0.0;
+        for (int c = neighbors_.columnStart[i]; c < neighbors_.columnStart[i + 1]; ++c) {
+          const int k = neighbors_.pairIndex[static_cast<std::size_t>(c)];
+          if (!neighbors_.touching[k]) continue;
+          const PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
+          f -= pf.force;
+          t += pf.torqueJ;
+          budget += pf.budgetJ;
+        }
+        for (int k = neighbors_.rowStart[i]; k < neighbors_.rowStart[i + 1]; ++k) {
+          if (!neighbors_.touching[k]) continue;
+          const PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
+          f += pf.force;
+          t += pf.torqueI;
+          budget += pf.budgetI;
+        }
+        p.force[i] = f;
+        p.torque[i] = t;
+        p.rollingBudget[i] = budget;
       }
 
       // The pan, for the beads Bullet pairs with the pan body: its contacts go into a batch for

@@ -101,12 +101,14 @@ class World {
  private:
   template <rolling::Model kRolling>
   void computeForces();
-  /// A cross pair's contribution to its partner j (NeighborList::crossSlot), kept until j sums
-  /// it after the blocks' own contributions (see computeForces).
-  struct CrossForce {
-    Eigen::Vector3d force;   ///< on i; j gets -force (unit: N)
-    Eigen::Vector3d torque;  ///< on j (unit: N m)
-    double budget;           ///< j's edem rolling torque magnitude (unit: N m)
+  /// One pair's contribution, kept per pair when a team of threads computes the forces, so that
+  /// each bead sums its forces in the same fixed order as one thread does (bit-identical results
+  /// with 1 or N threads; see computeForces).
+  struct PairForce {
+    Eigen::Vector3d force;    ///< on i; j gets -force (unit: N)
+    Eigen::Vector3d torqueI;  ///< (unit: N m)
+    Eigen::Vector3d torqueJ;  ///< (unit: N m)
+    double budgetI, budgetJ;  ///< edem rolling torque magnitudes (unit: N m)
   };
   /// A thread's share of the step's contact diagnostics (a cache line of its own: the threads
   /// update theirs once per chunk of work).
@@ -146,7 +148,7 @@ class World {
   std::vector<Eigen::Vector3d> positionAtBuild_;
   std::vector<ContactHistory> wallHistory_;  ///< (N x wallSlots)
   std::vector<std::uint8_t> wallTouching_;   ///< (N x wallSlots)
-  std::vector<CrossForce> crossForce_;       ///< (cross pairs) this step's, to their partners
+  std::vector<PairForce> pairForce_;         ///< (P) this step's pair contributions
   std::vector<ForceTally> tallies_;          ///< (threads)
   /// A thread's scratch for the contact loops, on cache lines of its own.
   struct alignas(64) ThreadScratch {
