@@ -14,6 +14,7 @@
 #include <ostream>
 #include <set>
 #include <sstream>
+#include <system_error>
 
 #include "atomic_file.h"
 #include "checkpoint.h"
@@ -393,10 +394,20 @@ int runCase(const RunRequest& request, std::ostream& console) {
       state.samplesBytes = static_cast<std::uint64_t>(fs::file_size(work / "samples.bin"));
       const double wallSoFar = state.wallSecondsBefore;
       state.wallSecondsBefore = wallSoFar + wallNow();
-      // The last one is kept as checkpoint.prev.bin until the new one is complete.
-      if (fs::exists(checkpointFile)) fs::rename(checkpointFile, previousFile);
-      writeFileAtomically(checkpointFile,
-                          [&](std::ostream& o) { writeCheckpoint(o, state, *world); });
+      // The new one is written aside; then the last one becomes checkpoint.prev.bin (through a
+      // hard link, so checkpoint.bin never goes missing) and the new one replaces it. Each step is
+      // a rename: a kill at any moment leaves checkpoint.bin and its predecessor complete.
+      const fs::path freshFile = work / "checkpoint.new.bin";
+      writeFileAtomically(freshFile, [&](std::ostream& o) { writeCheckpoint(o, state, *world); });
+      if (fs::exists(checkpointFile)) {
+        const fs::path link = work / "checkpoint.prev.link";
+        fs::remove(link);
+        std::error_code linked;
+        fs::create_hard_link(checkpointFile, link, linked);
+        if (linked) fs::copy_file(checkpointFile, link);  // a file system without hard links
+        fs::rename(link, previousFile);
+      }
+      fs::rename(freshFile, checkpointFile);
       state.wallSecondsBefore = wallSoFar;
     }
     const double wall = wallNow();
@@ -518,6 +529,8 @@ int runCase(const RunRequest& request, std::ostream& console) {
   fs::remove(checkpointFile);
   fs::remove(previousFile);
   fs::remove(work / "checkpoint.bad.bin");
+  fs::remove(work / "checkpoint.new.bin");    // only after a kill between its renames
+  fs::remove(work / "checkpoint.prev.link");  // (ditto)
   fs::remove(work / "samples.bin");
 
   log(format("contacts per bead %.3f (coordination number %.3f), steady state at %s s",
