@@ -109,12 +109,22 @@ void appendSample(std::ofstream& out, const World& w) {
   const ParticleStore& p = w.particles();
   const double t = w.time();
   const std::uint64_t n = p.size();
+  // In bead-id order (World may keep its arrays in another order), as analyseSamples reads them.
+  const std::vector<int> at = p.indexOfId();
+  std::vector<std::uint8_t> lost(n);
+  std::vector<Eigen::Vector3d> position(n), velocity(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = static_cast<std::size_t>(at[k]);
+    lost[k] = p.lost[i];
+    position[k] = p.position[i];
+    velocity[k] = p.velocity[i];
+  }
   out.write(reinterpret_cast<const char*>(&t), sizeof t);
   out.write(reinterpret_cast<const char*>(&n), sizeof n);
-  out.write(reinterpret_cast<const char*>(p.lost.data()), static_cast<std::streamsize>(n));
-  out.write(reinterpret_cast<const char*>(p.position.data()),
+  out.write(reinterpret_cast<const char*>(lost.data()), static_cast<std::streamsize>(n));
+  out.write(reinterpret_cast<const char*>(position.data()),
             static_cast<std::streamsize>(n * sizeof(Eigen::Vector3d)));
-  out.write(reinterpret_cast<const char*>(p.velocity.data()),
+  out.write(reinterpret_cast<const char*>(velocity.data()),
             static_cast<std::streamsize>(n * sizeof(Eigen::Vector3d)));
 }
 
@@ -455,7 +465,13 @@ int runCase(const RunRequest& request, std::ostream& console) {
   DepartureAngleEstimator departure(world->disc()->spec());
   VelocityProfileEstimator profile(world->disc()->spec());
   RegimeFeatureEstimator regime(world->disc()->spec(), c.world.gravity);
-  analyseSamples(work / "samples.bin", world->particles().radius, departure, profile, regime);
+  {
+    const ParticleStore& p = world->particles();
+    std::vector<double> radius(p.size());  // in bead-id order, as the samples
+    for (std::size_t i = 0; i < p.size(); ++i)
+      radius[static_cast<std::size_t>(p.id[i])] = p.radius[i];
+    analyseSamples(work / "samples.bin", radius, departure, profile, regime);
+  }
   const auto angle = departure.result();
   const auto prof = profile.result();
   const RegimeFeatures regimeFeatures = regime.result();

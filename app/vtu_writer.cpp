@@ -73,6 +73,14 @@ std::string xmlEscape(const std::string& text) {
 void writeVtu(const std::filesystem::path& path, const World& world) {
   const ParticleStore& p = world.particles();
   const std::size_t n = p.size();
+  // Points in bead-id order (World may keep its arrays in another order): point k is bead k in
+  // every snapshot.
+  const std::vector<int> at = p.indexOfId();
+  const auto byId = [&at](auto valueAt) {
+    return [&at, valueAt](std::ostream& o, std::size_t k, int c) {
+      valueAt(o, static_cast<std::size_t>(at[k]), c);
+    };
+  };
   const std::vector<int> contacts = world.contactCounts();
   const Eigen::Vector3d g = world.settings().gravity;
   const bool haveForces = world.diagnostics().step > 0;
@@ -95,23 +103,26 @@ void writeVtu(const std::filesystem::path& path, const World& world) {
     out << "    </FieldData>\n"
         << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
         << "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
-    dataArray(out, "Int64", "id", 1, n, [](std::ostream& o, std::size_t i, int) { o << i; });
+    dataArray(out, "Int64", "id", 1, n,
+              byId([&](std::ostream& o, std::size_t i, int) { o << p.id[i]; }));
     dataArray(out, "Float64", "radius", 1, n,
-              [&](std::ostream& o, std::size_t i, int) { putDouble(o, p.radius[i]); });
-    dataArray(out, "Float64", "velocity", 3, n, vec(p.velocity));
-    dataArray(out, "Float64", "speed", 1, n,
-              [&](std::ostream& o, std::size_t i, int) { putDouble(o, p.velocity[i].norm()); });
-    dataArray(out, "Float64", "angular_velocity", 3, n, vec(p.angularVelocity));
-    dataArray(out, "Int32", "contacts", 1, n, [&](std::ostream& o, std::size_t i, int) {
-      o << (i < contacts.size() ? contacts[i] : 0);
-    });
-    dataArray(out, "Float64", "contact_force", 3, n,
-              [&](std::ostream& o, std::size_t i, int c) { putDouble(o, contactForce(i)[c]); });
+              byId([&](std::ostream& o, std::size_t i, int) { putDouble(o, p.radius[i]); }));
+    dataArray(out, "Float64", "velocity", 3, n, byId(vec(p.velocity)));
+    dataArray(out, "Float64", "speed", 1, n, byId([&](std::ostream& o, std::size_t i, int) {
+                putDouble(o, p.velocity[i].norm());
+              }));
+    dataArray(out, "Float64", "angular_velocity", 3, n, byId(vec(p.angularVelocity)));
+    dataArray(out, "Int32", "contacts", 1, n, byId([&](std::ostream& o, std::size_t i, int) {
+                o << (i < contacts.size() ? contacts[i] : 0);
+              }));
+    dataArray(
+        out, "Float64", "contact_force", 3, n,
+        byId([&](std::ostream& o, std::size_t i, int c) { putDouble(o, contactForce(i)[c]); }));
     dataArray(out, "UInt8", "lost", 1, n,
-              [&](std::ostream& o, std::size_t i, int) { o << (p.lost[i] ? 1 : 0); });
+              byId([&](std::ostream& o, std::size_t i, int) { o << (p.lost[i] ? 1 : 0); }));
     out << "      </PointData>\n"
            "      <Points>\n";
-    dataArray(out, "Float64", "position", 3, n, vec(p.position));
+    dataArray(out, "Float64", "position", 3, n, byId(vec(p.position)));
     out << "      </Points>\n"
            "      <Cells>\n";
     dataArray(out, "Int64", "connectivity", 1, n,

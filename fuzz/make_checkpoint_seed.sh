@@ -13,7 +13,7 @@ fi
 discsim=$1 out=$2 fd=${3:-0.1}
 run=$(mktemp -d)
 trap 'rm -rf "$run"' EXIT
-"$discsim" run --fd "$fd" --time 1 --no-images --no-progress --threads 1 --out "$run/r" \
+"$discsim" run --fd "$fd" --time 30 --no-images --no-progress --threads 1 --out "$run/r" \
   --set run.settle_max_s=0.05 --set output.checkpoint_interval_s=0.01 \
   --set output.snapshot_interval_s=0 >/dev/null &
 pid=$!
@@ -25,8 +25,8 @@ wait "$pid" 2>/dev/null || true
 ckpt=$run/r.partial/checkpoint.bin
 [ -s "$ckpt" ] || ckpt=$run/r.partial/checkpoint.prev.bin
 # A run works in OUT.partial/ until it is complete; checkpoint.bin is written atomically (by
-# rename), so the file seen is complete. The world's state starts at its magic "DSstate1"
-# (little-endian 0x31657461745344).
+# rename), so the file seen is complete. The world's state starts at its magic "DSstate2"
+# (little-endian 0x32657461745344).
 python3 - "$ckpt" "$out" "$whole" <<'PY'
 import sys
 data = open(sys.argv[1], 'rb').read()
@@ -35,7 +35,7 @@ if sys.argv[3] == '1':
     open(sys.argv[2], 'wb').write(data)
     print(f"{sys.argv[2]}: the whole checkpoint, {len(data)} bytes")
 else:
-    start = data.index((0x31657461745344).to_bytes(8, 'little'))
+    start = data.index((0x32657461745344).to_bytes(8, 'little'))
     open(sys.argv[2], 'wb').write(data[start:])
     print(f"{sys.argv[2]}: {len(data) - start} bytes of world state ({start} bytes of run header cut)")
 PY

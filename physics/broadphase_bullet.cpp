@@ -121,6 +121,19 @@ void BulletBroadphase::setDiscPose(const Eigen::Matrix3d& rotation, const Eigen:
   m.disc->setWorldTransform(btTransform(basis, m.toBullet(centre)));
 }
 
+void BulletBroadphase::permute(const std::vector<int>& newOfOld) {
+  Impl& m = *impl_;
+  std::vector<btBroadphaseProxy*> beads(std::max(m.beads.size(), newOfOld.size()), nullptr);
+  for (std::size_t i = 0; i < m.beads.size() && i < newOfOld.size(); ++i) {
+    btBroadphaseProxy* proxy = m.beads[i];
+    if (!proxy) continue;
+    const std::size_t k = static_cast<std::size_t>(newOfOld[i]);
+    proxy->m_clientObject = Impl::beadTag(k);
+    beads[k] = proxy;
+  }
+  m.beads.swap(beads);
+}
+
 void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
                               const std::vector<double>& radius,
                               const std::vector<std::uint8_t>& lost, double margin,

@@ -61,6 +61,9 @@ class BulletBroadphase {
               const std::vector<std::uint8_t>& lost, double margin,
               std::vector<std::pair<int, int>>& beadPairs, std::vector<int>& discBeads);
 
+  /// Renumbers the beads (bead i becomes newOfOld[i]); their proxies stay where they are.
+  void permute(const std::vector<int>& newOfOld);
+
   const BroadphaseStats& stats() const { return stats_; }
 
  private:

@@ -18,7 +18,12 @@ struct DiscCase {
   double beadDiameter = 6.35e-3;          ///< (unit: m)
   double spinSpeed = 2.0943951023931953;  ///< Omega after settling (unit: rad/s); 20 rpm
   MaterialSet materials = studyMeasuredSet();
-  WorldSettings world;                    ///< dt, gravity, skin, rolling model
+  /// dt, gravity, skin, rolling model; the beads are re-sorted in space every 16 list builds
+  WorldSettings world = [] {
+    WorldSettings s;
+    s.reorderInterval = 16;
+    return s;
+  }();
   double insertionGap = 0.10;             ///< lattice spacing d (1 + gap) at insertion
   std::uint64_t seed = 1;                 ///< insertion jitter
   double maxSettleTime = 2.0;             ///< cap on the settling phase (unit: s)

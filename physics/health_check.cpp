@@ -49,7 +49,7 @@ std::pair<std::string, double> deepestContact(const World& world, std::size_t i)
       const double overlap =
           p.radius[i] + p.radius[other] - (p.position[i] - p.position[other]).norm();
       const double ratio = overlap / (2.0 * std::min(p.radius[i], p.radius[other]));
-      if (overlap > 0.0 && ratio > best) best = ratio, partner = format("bead %zu", other);
+      if (overlap > 0.0 && ratio > best) best = ratio, partner = format("bead %d", p.id[other]);
     }
   if (const DiscGeometry* disc = world.disc()) {
     std::array<WallContact, kDiscFeatureCount> found;
@@ -87,7 +87,10 @@ const char* healthEventName(HealthEvent e) {
 }
 
 HealthCheck::HealthCheck(const World& world, double spinSpeed, HealthLimits limits)
-    : limits_(limits), spinSpeed_(std::fabs(spinSpeed)), seen_(world.particles().lost) {
+    : limits_(limits), spinSpeed_(std::fabs(spinSpeed)) {
+  const ParticleStore& p = world.particles();
+  seen_.assign(p.size(), 0);
+  for (std::size_t i = 0; i < p.size(); ++i) seen_[static_cast<std::size_t>(p.id[i])] = p.lost[i];
   seenLost_ = world.diagnostics().beadsLost;
   seenNonFinite_ = world.diagnostics().nonFinite;
 }
@@ -128,7 +131,7 @@ HealthReport HealthCheck::report(const World& world, HealthEvent e, long bead,
     const auto [partner, ratio] = deepestContact(world, i);
     r.partner = partner;
     r.overlapRatio = ratio;
-    text += format("; bead %ld at %s m", bead, vec(r.position).c_str());
+    text += format("; bead %d at %s m", p.id[i], vec(r.position).c_str());
     if (const DiscGeometry* disc = world.disc()) {
       const Eigen::Vector3d l = disc->toPan(r.position);
       text += format(" (pan frame: %.4g m from the axis, %.4g m above the base)",
@@ -157,7 +160,7 @@ HealthReport HealthCheck::classifyRetired(const World& world) {
   const DiscGeometry* disc = world.disc();
   const bool newNonFinite = d.nonFinite > seenNonFinite_;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!p.lost[i] || seen_[i]) continue;
+    if (!p.lost[i] || seen_[static_cast<std::size_t>(p.id[i])]) continue;
     const Eigen::Vector3d& x = p.position[i];
     // World retires a bead for a non-finite state or for leaving the pan (!contains): a finite
     // bead still inside the pan was retired for a NaN in its velocity or spin.
@@ -180,7 +183,8 @@ HealthReport HealthCheck::classifyRetired(const World& world) {
                              "face, %.4g mm below the lip)",
                              1e3 * (rho - s.radius), 1e3 * (s.depth - l.z())));
     }
-    seen_[i] = 1;  // spilled over the lip (or flew out of the open side): lost, not a failure
+    seen_[static_cast<std::size_t>(p.id[i])] =
+        1;  // spilled over the lip (or flew out of the open side): lost, not a failure
   }
   if (newNonFinite)  // counted, but no bead to show (cannot happen with World's retirement)
     return report(world, HealthEvent::NonFinite, -1, "non-finite state counted this step");

@@ -84,7 +84,7 @@ class HealthCheck {
 
   HealthLimits limits_;
   double spinSpeed_;
-  std::vector<std::uint8_t> seen_;  ///< lost flags already accounted for
+  std::vector<std::uint8_t> seen_;  ///< lost flags already accounted for, by bead id
   int seenLost_ = 0, seenNonFinite_ = 0;
 };
 

@@ -50,21 +50,50 @@ void NeighborList::rebuild(std::size_t n, const std::vector<std::pair<int, int>>
   // The old list's histories (48 bytes a pair) are not kept between rebuilds: a fresh array each
   // time costs a few page faults per rebuild and saves ~150 bytes per bead.
   std::vector<ContactHistory>().swap(scratchHistory_);
-  buildColumns(n);
 }
 
-void NeighborList::buildColumns(std::size_t n) {
-  columnStart.assign(n + 1, 0);
-  for (const int j : partner) ++columnStart[static_cast<std::size_t>(j) + 1];
-  for (std::size_t j = 0; j < n; ++j) columnStart[j + 1] += columnStart[j];
-  pairIndex.resize(partner.size());
-  std::vector<int>& fill = scratchStart_;  // free after the swap above
-  fill.assign(columnStart.begin(), columnStart.end() - 1);
-  // Rows are visited by increasing i, so each column comes out sorted by i.
+void NeighborList::permute(const std::vector<int>& newOfOld) {
+  const std::size_t n = newOfOld.size();
   const std::size_t rows = rowStart.empty() ? 0 : rowStart.size() - 1;
+  // Counting sort of the renamed pairs by their new row, then each row sorted by partner.
+  scratchStart_.assign(n + 1, 0);
   for (std::size_t i = 0; i < rows; ++i)
-    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k)
-      pairIndex[static_cast<std::size_t>(fill[static_cast<std::size_t>(partner[k])]++)] = k;
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
+      const int a = newOfOld[i], b = newOfOld[static_cast<std::size_t>(partner[k])];
+      ++scratchStart_[static_cast<std::size_t>(std::min(a, b)) + 1];
+    }
+  for (std::size_t i = 0; i < n; ++i) scratchStart_[i + 1] += scratchStart_[i];
+  const std::size_t pairs = partner.size();
+  scratchPartner_.resize(pairs);
+  scratchHistory_.resize(pairs);
+  scratchTouching_.resize(pairs);
+  std::vector<int> fill(scratchStart_.begin(), scratchStart_.end() - 1);
+  for (std::size_t i = 0; i < rows; ++i)
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
+      const int a = newOfOld[i], b = newOfOld[static_cast<std::size_t>(partner[k])];
+      const int slot = fill[static_cast<std::size_t>(std::min(a, b))]++;
+      scratchPartner_[slot] = std::max(a, b);
+      ContactHistory h = history[k];
+      if (a > b) {
+        h.shear = -h.shear;
+        h.rollingTorque = -h.rollingTorque;
+      }
+      scratchHistory_[slot] = h;
+      scratchTouching_[slot] = touching[k];
+    }
+  // Rows are short: an insertion sort by partner, moving history and flag along.
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = scratchStart_[i] + 1; k < scratchStart_[i + 1]; ++k)
+      for (int m = k; m > scratchStart_[i] && scratchPartner_[m - 1] > scratchPartner_[m]; --m) {
+        std::swap(scratchPartner_[m - 1], scratchPartner_[m]);
+        std::swap(scratchHistory_[m - 1], scratchHistory_[m]);
+        std::swap(scratchTouching_[m - 1], scratchTouching_[m]);
+      }
+  rowStart.swap(scratchStart_);
+  partner.swap(scratchPartner_);
+  history.swap(scratchHistory_);
+  touching.swap(scratchTouching_);
+  std::vector<ContactHistory>().swap(scratchHistory_);
 }
 
 }  // namespace discsim

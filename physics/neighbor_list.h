@@ -20,19 +20,16 @@ struct NeighborList {
   std::vector<int> partner;             ///< j of each pair, j > i       (P)
   std::vector<ContactHistory> history;  ///< per pair                    (P)
   std::vector<std::uint8_t> touching;   ///< in contact at the last step (P)
-  // The transpose, for gathering each bead's forces in a fixed order: the pairs in which bead j
-  // is the partner are pairIndex[columnStart[j] .. columnStart[j+1]), by increasing i.
-  std::vector<int> columnStart;  ///< (N+1)
-  std::vector<int> pairIndex;    ///< (P)
 
   std::size_t pairCount() const { return partner.size(); }
 
   /// Replaces the list with `pairs` (i < j, any order, no duplicates needed), keeping the history
   /// of every pair present in both lists.
   void rebuild(std::size_t particleCount, const std::vector<std::pair<int, int>>& pairs);
-  /// Recomputes columnStart/pairIndex from rowStart/partner (rebuild does it; loading a saved
-  /// list needs it).
-  void buildColumns(std::size_t particleCount);
+  /// Renumbers the beads (bead i becomes newOfOld[i]) keeping every pair's history. A pair whose
+  /// order flips (new i > new j) has its history negated: the shear spring and the epsd2 torque
+  /// are kept for bead i against bead j.
+  void permute(const std::vector<int>& newOfOld);
 
  private:
   std::vector<int> scratchStart_, scratchPartner_;

@@ -21,6 +21,7 @@ std::size_t ParticleStore::add(const Eigen::Vector3d& x, double r, double densit
   invInertia.push_back(1.0 / inertiaValue);
   rollingBudget.push_back(0.0);
   lost.push_back(0);
+  id.push_back(static_cast<int>(position.size()) - 1);
   return position.size() - 1;
 }
 
@@ -34,6 +35,42 @@ void ParticleStore::fix(std::size_t i) {
 void ParticleStore::lockRotation(std::size_t i) {
   invInertia[i] = 0.0;
   angularVelocity[i].setZero();
+}
+
+namespace {
+template <class T>
+void permuteArray(std::vector<T>& v, const std::vector<int>& oldOfNew, std::vector<T>& scratch) {
+  scratch.resize(v.size());
+  for (std::size_t k = 0; k < v.size(); ++k) scratch[k] = v[static_cast<std::size_t>(oldOfNew[k])];
+  v.swap(scratch);
+}
+}  // namespace
+
+void ParticleStore::permute(const std::vector<int>& oldOfNew) {
+  std::vector<Eigen::Vector3d> vectors;
+  permuteArray(position, oldOfNew, vectors);
+  permuteArray(velocity, oldOfNew, vectors);
+  permuteArray(angularVelocity, oldOfNew, vectors);
+  permuteArray(force, oldOfNew, vectors);
+  permuteArray(torque, oldOfNew, vectors);
+  std::vector<double> scalars;
+  permuteArray(radius, oldOfNew, scalars);
+  permuteArray(mass, oldOfNew, scalars);
+  permuteArray(invMass, oldOfNew, scalars);
+  permuteArray(inertia, oldOfNew, scalars);
+  permuteArray(invInertia, oldOfNew, scalars);
+  permuteArray(rollingBudget, oldOfNew, scalars);
+  std::vector<std::uint8_t> bytes;
+  permuteArray(lost, oldOfNew, bytes);
+  std::vector<int> ints;
+  permuteArray(id, oldOfNew, ints);
+}
+
+std::vector<int> ParticleStore::indexOfId() const {
+  std::vector<int> index(id.size(), -1);
+  for (std::size_t i = 0; i < id.size(); ++i)
+    index[static_cast<std::size_t>(id[i])] = static_cast<int>(i);
+  return index;
 }
 
 std::uint64_t stateHash(const ParticleStore& p) {

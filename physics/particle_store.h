@@ -23,6 +23,10 @@ struct ParticleStore {
   std::vector<double> rollingBudget;  ///< edem rolling torque magnitude (unit: N m)   (N x 1)
   // Cold arrays.
   std::vector<std::uint8_t> lost;  ///< 1 once the bead has left the pan and was retired (N x 1)
+  /// The bead's number: its index when it was added. World may re-sort the arrays so that beads
+  /// close in space sit close in memory (WorldSettings::reorderInterval); the id goes with the
+  /// bead, so outputs that follow beads in time use it.                                (N x 1)
+  std::vector<int> id;
 
   std::size_t size() const { return position.size(); }
 
@@ -34,6 +38,10 @@ struct ParticleStore {
   /// Blocks the rotation of particle i (infinite inertia), e.g. the sliding block of an incline
   /// test.
   void lockRotation(std::size_t i);
+  /// Re-sorts every array: the bead at index oldOfNew[k] moves to index k (a permutation).
+  void permute(const std::vector<int>& oldOfNew);
+  /// The index of each bead id: indexOfId()[id[i]] == i.
+  std::vector<int> indexOfId() const;
 };
 
 /// FNV-1a over the raw bytes of the beads' positions, velocities and angular velocities: equal

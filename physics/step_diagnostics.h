@@ -26,6 +26,7 @@ struct StepDiagnostics {
   double maxForcePW = 0.0;  ///< largest pw contact force magnitude (unit: N)
   // Neighbour list.
   long listBuilds = 0;                 ///< Verlet list rebuilds
+  long reorders = 0;                   ///< spatial re-sorts of the bead arrays
   double candidatePairsPerBead = 0.0;  ///< pairs in the Verlet list / beads
   double cachePairsPerBead = 0.0;      ///< bead pairs in Bullet's pair cache / beads
   // Wall-clock time per stage (unit: s, cumulative).

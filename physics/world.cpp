@@ -33,6 +33,9 @@ World::World(const MaterialSet& materials, const WorldSettings& settings)
   validate(materials_);
   if (!(settings_.timeStep > 0.0)) throw std::invalid_argument("time step must be > 0 s");
   if (!(settings_.skin > 0.0)) throw std::invalid_argument("skin must be > 0 m");
+  if (settings_.forceBlockLevels < 0 || settings_.forceBlockLevels > 7)
+    throw std::invalid_argument("force block levels must be in [0, 7]");
+  if (settings_.reorderInterval < 0) throw std::invalid_argument("reorder interval must be >= 0");
   pp_ = makePairParams(materials_.particle, materials_.particle, materials_.particleParticle);
   pw_ = makePairParams(materials_.particle, materials_.wall, materials_.particleWall);
   switch (settings_.rollingModel) {
@@ -87,7 +90,7 @@ std::vector<int> World::contactCounts() const {
 }
 
 namespace {
-constexpr std::uint64_t kStateMagic = 0x31657461745344ULL;  // "DSstate1"
+constexpr std::uint64_t kStateMagic = 0x32657461745344ULL;  // "DSstate2"
 
 template <class T>
 void writeRaw(std::ostream& out, const T& value) {
@@ -153,6 +156,7 @@ void World::saveState(std::ostream& out) const {
   writeVector(out, p.invInertia);
   writeVector(out, p.rollingBudget);
   writeVector(out, p.lost);
+  writeVector(out, p.id);
   writeVector(out, neighbors_.rowStart);
   writeVector(out, neighbors_.partner);
   writeVector(out, neighbors_.history);
@@ -196,6 +200,7 @@ void World::loadState(std::istream& in) {
   readVector(in, p.invInertia, n, "inertias");
   readVector(in, p.rollingBudget, n, "rolling budgets");
   readVector(in, p.lost, n, "lost beads");
+  readVector(in, p.id, n, "bead ids");
   NeighborList list;
   readVector(in, list.rowStart);
   readVector(in, list.partner);
@@ -245,6 +250,14 @@ void World::loadState(std::istream& in) {
   }
   for (const std::uint8_t t : list.touching)
     if (t > 1) throw std::runtime_error("state file corrupt (neighbour list)");
+  {
+    std::vector<std::uint8_t> seen(n, 0);  // the ids must be a permutation of 0 .. n-1
+    for (const int id : p.id) {
+      if (id < 0 || static_cast<std::uint64_t>(id) >= n || seen[static_cast<std::size_t>(id)])
+        throw std::runtime_error("state file corrupt (bead ids)");
+      seen[static_cast<std::size_t>(id)] = 1;
+    }
+  }
   for (const int b : discBeads)
     if (b < 0 || static_cast<std::uint64_t>(b) >= n)
       throw std::runtime_error("state file corrupt (pan contacts)");
@@ -276,11 +289,11 @@ void World::loadState(std::istream& in) {
   neighbors_.partner = std::move(list.partner);
   neighbors_.history = std::move(list.history);
   neighbors_.touching = std::move(list.touching);
-  neighbors_.buildColumns(static_cast<std::size_t>(n));
   discBeads_ = std::move(discBeads);
   positionAtBuild_ = std::move(positionAtBuild);
   wallHistory_ = std::move(wallHistory);
   wallTouching_ = std::move(wallTouching);
+  blocks_.build(particles_.size(), neighbors_, settings_.forceBlockLevels);
   maxDisplacement2_ = maxDisplacement2;
   settings_.gravity = gravity;
   diag_ = diag;
@@ -321,8 +334,35 @@ void World::prepare() {
   (this->*computeForcesFn_)();
 }
 
+void World::reorder() {
+  ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  const std::vector<int> oldOfNew = spatialOrder(p.position, p.lost);
+  std::vector<int> newOfOld(n);
+  for (std::size_t k = 0; k < n; ++k)
+    newOfOld[static_cast<std::size_t>(oldOfNew[k])] = static_cast<int>(k);
+  p.permute(oldOfNew);
+  neighbors_.permute(newOfOld);
+  broadphase_->permute(newOfOld);
+  const std::size_t slots = wallSlots();
+  std::vector<ContactHistory> wallHistory(wallHistory_.size());
+  std::vector<std::uint8_t> wallTouching(wallTouching_.size());
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t s = 0; s < slots; ++s) {
+      const std::size_t from = static_cast<std::size_t>(oldOfNew[k]) * slots + s;
+      wallHistory[k * slots + s] = wallHistory_[from];
+      wallTouching[k * slots + s] = wallTouching_[from];
+    }
+  wallHistory_.swap(wallHistory);
+  wallTouching_.swap(wallTouching);
+  ++diag_.reorders;
+}
+
 void World::updateNeighbors() {
   const auto t0 = Clock::now();
+  // Re-sort the beads in space every reorderInterval builds (at the first build too), so that
+  // the force blocks stay compact and partners stay close in memory as the bed mixes.
+  if (settings_.reorderInterval > 0 && diag_.listBuilds % settings_.reorderInterval == 0) reorder();
   const ParticleStore& p = particles_;
   const double halfSkin = 0.5 * settings_.skin;
   broadphase_->update(p.position, p.radius, p.lost, halfSkin, rawPairs_, discBeads_);
@@ -337,6 +377,7 @@ void World::updateNeighbors() {
   std::sort(discBeads_.begin(), discBeads_.end());
   markDiscBeads();
   positionAtBuild_ = p.position;
+  blocks_.build(p.size(), neighbors_, settings_.forceBlockLevels);
   maxDisplacement2_ = 0.0;
   neighborsStale_ = false;
   ++diag_.listBuilds;
@@ -380,12 +421,25 @@ void World::advance(double duration) {
 }
 
 namespace {
-// Energies are summed over fixed blocks of beads, then over the blocks in order: the same sums,
-// bit for bit, whatever the number of threads.
-constexpr std::size_t kEnergyBlock = 512;
-constexpr std::size_t kBeadGrain = 512;  ///< beads per chunk of work
-constexpr std::size_t kRowGrain = 128;   ///< Verlet-list rows per chunk of work
+constexpr std::size_t kRowGrain = 128;  ///< Verlet-list rows per chunk of the pair loop
 }  // namespace
+
+// Every per-bead loop runs over the force blocks (force_blocks.h), block b on thread
+// b mod threads: a thread keeps touching the same beads, whose data stay in its core's cache.
+// Sums over beads (energies) are made per block, then over the blocks in order: the same sums,
+// bit for bit, whatever the number of threads.
+template <class Body>
+void World::forEachBlock(Body&& body) {
+  const int blocks = blocks_.count();
+  const int threads = pool_->size();
+  if (threads == 1 || blocks <= 1) {
+    for (int b = 0; b < blocks; ++b) body(b, 0);
+    return;
+  }
+  pool_->run([&](int thread) {
+    for (int b = thread; b < blocks; b += threads) body(b, thread);
+  });
+}
 
 verlet::BeadArrays World::beadArrays() {
   // Eigen::Vector3d is three packed doubles, so each vector's storage is an (N x 3) array.
@@ -404,7 +458,9 @@ void World::integrateFirstHalf() {
   const verlet::BeadArrays arrays = beadArrays();
   displacement2_.resize(p.size());
   threadMax_.assign(static_cast<std::size_t>(pool_->size()), maxDisplacement2_);
-  pool_->parallelFor(p.size(), kBeadGrain, [&](std::size_t begin, std::size_t end, int thread) {
+  forEachBlock([&](int block, int thread) {
+    const std::size_t begin = static_cast<std::size_t>(blocks_.blockStart[block]);
+    const std::size_t end = static_cast<std::size_t>(blocks_.blockStart[block + 1]);
     verlet::firstHalf(arrays, begin, end, dt, edem, displacement2_.data());
     double maxD2 = threadMax_[static_cast<std::size_t>(thread)];
     for (std::size_t i = begin; i < end; ++i) maxD2 = std::max(maxD2, displacement2_[i]);
@@ -433,41 +489,39 @@ void World::integrateSecondHalf() {
     const double outer = spec.radius + 2.0 * spec.lipRadius;
     pan.outerRadius2 = outer * outer;
   }
-  const long blocks = static_cast<long>((n + kEnergyBlock - 1) / kEnergyBlock);
-  blockKinetic_.assign(static_cast<std::size_t>(blocks), 0.0);
-  blockPotential_.assign(static_cast<std::size_t>(blocks), 0.0);
-  blockFlagged_.assign(static_cast<std::size_t>(blocks), 0);
+  const std::size_t blocks = static_cast<std::size_t>(blocks_.count());
+  blockKinetic_.assign(blocks, 0.0);
+  blockPotential_.assign(blocks, 0.0);
+  blockFlagged_.assign(blocks, 0);
   beadStatus_.resize(n);
-  pool_->parallelFor(
-      static_cast<std::size_t>(blocks), 1, [&](std::size_t blockBegin, std::size_t blockEnd, int) {
-        for (std::size_t b = blockBegin; b < blockEnd; ++b) {
-          const std::size_t begin = b * kEnergyBlock, end = std::min(n, (b + 1) * kEnergyBlock);
-          verlet::secondHalf(arrays, p.lost.data(), disc_ ? &pan : nullptr, begin, end, dt, edem,
-                             beadStatus_.data());
-          double kinetic = 0.0, potential = 0.0;
-          int flagged = 0;
-          for (std::size_t i = begin; i < end; ++i) {
-            if (p.lost[i]) continue;
-            if (beadStatus_[i] != 0) {
-              ++flagged;
-              continue;
-            }
-            kinetic += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
-                       0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
-            potential -= p.mass[i] * g.dot(p.position[i]);
-          }
-          blockKinetic_[b] = kinetic;
-          blockPotential_[b] = potential;
-          blockFlagged_[b] = flagged;
-        }
-      });
+  forEachBlock([&](int block, int) {
+    const std::size_t begin = static_cast<std::size_t>(blocks_.blockStart[block]);
+    const std::size_t end = static_cast<std::size_t>(blocks_.blockStart[block + 1]);
+    verlet::secondHalf(arrays, p.lost.data(), disc_ ? &pan : nullptr, begin, end, dt, edem,
+                       beadStatus_.data());
+    double kinetic = 0.0, potential = 0.0;
+    int flagged = 0;
+    for (std::size_t i = begin; i < end; ++i) {
+      if (p.lost[i]) continue;
+      if (beadStatus_[i] != 0) {
+        ++flagged;
+        continue;
+      }
+      kinetic += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
+                 0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
+      potential -= p.mass[i] * g.dot(p.position[i]);
+    }
+    blockKinetic_[static_cast<std::size_t>(block)] = kinetic;
+    blockPotential_[static_cast<std::size_t>(block)] = potential;
+    blockFlagged_[static_cast<std::size_t>(block)] = flagged;
+  });
   double kinetic = 0.0, potential = 0.0;
-  for (long b = 0; b < blocks; ++b) {
-    kinetic += blockKinetic_[static_cast<std::size_t>(b)];
-    potential += blockPotential_[static_cast<std::size_t>(b)];
-    if (blockFlagged_[static_cast<std::size_t>(b)] == 0) continue;
-    const std::size_t end = std::min(n, static_cast<std::size_t>(b + 1) * kEnergyBlock);
-    for (std::size_t i = static_cast<std::size_t>(b) * kEnergyBlock; i < end; ++i) {
+  for (std::size_t b = 0; b < blocks; ++b) {
+    kinetic += blockKinetic_[b];
+    potential += blockPotential_[b];
+    if (blockFlagged_[b] == 0) continue;
+    const std::size_t end = static_cast<std::size_t>(blocks_.blockStart[b + 1]);
+    for (std::size_t i = static_cast<std::size_t>(blocks_.blockStart[b]); i < end; ++i) {
       if (beadStatus_[i] == 0) continue;
       // Retire the bead: it stops moving and takes part in nothing from now on.
       if (beadStatus_[i] == 1)
@@ -531,34 +585,23 @@ void World::wallContact(std::size_t i, const WallContact& c, const PairParams& p
 template <rolling::Model kRolling>
 void World::computeForces() {
   ParticleStore& p = particles_;
-  const std::size_t n = p.size();
   const double dt = settings_.timeStep;
   const Eigen::Vector3d g = settings_.gravity;
   const std::size_t slots = wallSlots();
-  if (pool_->size() > 1) pairForce_.resize(neighbors_.pairCount());
+  crossForce_.resize(blocks_.crossCount());
   tallies_.assign(static_cast<std::size_t>(pool_->size()), ForceTally{});
   while (scratch_.size() < tallies_.size()) scratch_.push_back(std::make_unique<ThreadScratch>());
   const Eigen::Vector3d omega = disc_ ? disc_->angularVelocity() : Eigen::Vector3d::Zero();
 
-  // Each bead's force and torque are summed in one fixed order: gravity, the pairs in which it is
-  // the partner j (by increasing i), the pairs of its own row (by increasing j), the pan's
-  // features, the plane walls. One thread gets that order by adding each pair's contribution to
-  // both beads as it goes ("direct"); a team keeps each pair's contribution (pairForce_) and each
-  // bead then gathers its column and its row. The same additions in the same order: the same
-  // bits, and the single-thread run is spared the per-pair buffer's memory traffic.
-  const bool direct = pool_->size() == 1;
-  if (direct) {
-    for (std::size_t i = 0; i < n; ++i) {
-      p.force[i] = p.mass[i] * g;
-      p.torque[i].setZero();
-      p.rollingBudget[i] = 0.0;
-    }
-  }
+  // Each bead's force and torque are summed in one fixed order, whatever the number of threads
+  // (force_blocks.h): gravity, its in-block pairs in list order, its cross pairs by increasing i,
+  // the pan's features, the plane walls.
 
-  // 1. Particle-particle contacts over the Verlet list, each pair once. Touching pairs are
-  // gathered into batches and evaluated by the vectorised law (pair_batch.h); the results are
-  // then applied in pair order, so each bead still sums them in the fixed order above.
-  pool_->parallelFor(n, kRowGrain, [&](std::size_t rowBegin, std::size_t rowEnd, int thread) {
+  // 1. Particle-particle contacts over the Verlet list, each pair once, block by block. Touching
+  // pairs are gathered into batches and evaluated by the vectorised law (pair_batch.h); the
+  // results are then applied in pair order.
+  const int* crossSlot = blocks_.crossSlot.data();
+  forEachBlock([&](int block, int thread) {
     ForceTally tally;
     PairBatch& b = scratch_[static_cast<std::size_t>(thread)]->batch;
     int pairOf[PairBatch::kLanes];
@@ -577,22 +620,19 @@ void World::computeForces() {
         const Eigen::Vector3d force(b.fx[l], b.fy[l], b.fz[l]);
         const Eigen::Vector3d torqueI(b.tix[l], b.tiy[l], b.tiz[l]);
         const Eigen::Vector3d torqueJ(b.tjx[l], b.tjy[l], b.tjz[l]);
-        if (direct) {
-          p.force[i] += force;
+        p.force[i] += force;
+        p.torque[i] += torqueI;
+        if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += b.budgetI[l];
+        const int slot = crossSlot[k];
+        if (slot < 0) {
           p.force[j] -= force;
-          p.torque[i] += torqueI;
           p.torque[j] += torqueJ;
-          if constexpr (kRolling == rolling::Model::Edem) {
-            p.rollingBudget[i] += b.budgetI[l];
-            p.rollingBudget[j] += b.budgetJ[l];
-          }
+          if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[j] += b.budgetJ[l];
         } else {
-          PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
-          pf.force = force;
-          pf.torqueI = torqueI;
-          pf.torqueJ = torqueJ;
-          pf.budgetI = b.budgetI[l];
-          pf.budgetJ = b.budgetJ[l];
+          CrossForce& cf = crossForce_[static_cast<std::size_t>(slot)];
+          cf.force = -force;
+          cf.torque = torqueJ;
+          cf.budget = b.budgetJ[l];
         }
         ++tally.contactsPP;
         const double fmag2 = b.force2[l];
@@ -614,98 +654,112 @@ void World::computeForces() {
       }
       b.count = 0;
     };
-    // Pass 1: which candidates touch. No branch on the answer (it is close to a coin toss, so
-    // a branch would mispredict half the time): every candidate is written to the list and the
-    // list only advances past the touching ones. The partner a few pairs ahead is prefetched,
-    // since partners are scattered through the bead arrays.
     std::vector<int>& touchPair = scratch_[static_cast<std::size_t>(thread)]->touchPair;
     std::vector<int>& touchRow = scratch_[static_cast<std::size_t>(thread)]->touchRow;
-    const int pairBegin = neighbors_.rowStart[rowBegin], pairEnd = neighbors_.rowStart[rowEnd];
-    touchPair.resize(static_cast<std::size_t>(pairEnd - pairBegin) + 1);
-    touchRow.resize(touchPair.size());
-    constexpr int kPrefetch = 8;
-    std::size_t touching = 0;
-    for (std::size_t i = rowBegin; i < rowEnd; ++i) {
-      const int rowStop = neighbors_.rowStart[i + 1];
-      const Eigen::Vector3d xi = p.position[i];
-      const double ri = p.radius[i];
-      for (int k = neighbors_.rowStart[i]; k < rowStop; ++k) {
-        if (k + kPrefetch < pairEnd) {
-          const std::size_t ahead = static_cast<std::size_t>(neighbors_.partner[k + kPrefetch]);
-          __builtin_prefetch(p.position.data() + ahead);
-          __builtin_prefetch(p.radius.data() + ahead);
-        }
-        const std::size_t j = static_cast<std::size_t>(neighbors_.partner[k]);
-        const double sumRadii = ri + p.radius[j];
-        const bool apart = (xi - p.position[j]).squaredNorm() >= sumRadii * sumRadii;
-        touchPair[touching] = k;
-        touchRow[touching] = static_cast<int>(i);
-        touching += apart ? 0 : 1;
-        if (apart && neighbors_.touching[k]) {  // a contact ended
-          neighbors_.history[k] = ContactHistory{};
-          neighbors_.touching[k] = 0;
-        }
-      }
+    const std::size_t first = static_cast<std::size_t>(blocks_.blockStart[block]);
+    const std::size_t last = static_cast<std::size_t>(blocks_.blockStart[block + 1]);
+    for (std::size_t i = first; i < last; ++i) {
+      p.force[i] = p.mass[i] * g;
+      p.torque[i].setZero();
+      p.rollingBudget[i] = 0.0;
     }
-    // Pass 2: the touching pairs (two fixed beads never interact) into batches.
-    for (std::size_t c = 0; c < touching; ++c) {
-      const int k = touchPair[c];
-      const std::size_t i = static_cast<std::size_t>(touchRow[c]);
-      const std::size_t j = static_cast<std::size_t>(neighbors_.partner[k]);
-      const double invMassSum = p.invMass[i] + p.invMass[j];
-      if (invMassSum == 0.0) {
-        if (neighbors_.touching[k]) {
-          neighbors_.history[k] = ContactHistory{};
-          neighbors_.touching[k] = 0;
+    {
+      for (std::size_t rowBegin = first; rowBegin < last; rowBegin += kRowGrain) {
+        const std::size_t rowEnd = std::min(last, rowBegin + kRowGrain);
+        // Pass 1: which candidates touch. No branch on the answer (it is close to a coin toss,
+        // so a branch would mispredict half the time): every candidate is written to the list
+        // and the list only advances past the touching ones. The partner a few pairs ahead is
+        // prefetched, since partners are scattered through the bead arrays.
+        const int pairBegin = neighbors_.rowStart[rowBegin];
+        const int pairEnd = neighbors_.rowStart[rowEnd];
+        touchPair.resize(static_cast<std::size_t>(pairEnd - pairBegin) + 1);
+        touchRow.resize(touchPair.size());
+        constexpr int kPrefetch = 8;
+        std::size_t touching = 0;
+        for (std::size_t i = rowBegin; i < rowEnd; ++i) {
+          const int rowStop = neighbors_.rowStart[i + 1];
+          const Eigen::Vector3d xi = p.position[i];
+          const double ri = p.radius[i];
+          for (int k = neighbors_.rowStart[i]; k < rowStop; ++k) {
+            if (k + kPrefetch < pairEnd) {
+              const std::size_t ahead = static_cast<std::size_t>(neighbors_.partner[k + kPrefetch]);
+              __builtin_prefetch(p.position.data() + ahead);
+              __builtin_prefetch(p.radius.data() + ahead);
+            }
+            const std::size_t j = static_cast<std::size_t>(neighbors_.partner[k]);
+            const double sumRadii = ri + p.radius[j];
+            const bool apart = (xi - p.position[j]).squaredNorm() >= sumRadii * sumRadii;
+            touchPair[touching] = k;
+            touchRow[touching] = static_cast<int>(i);
+            touching += apart ? 0 : 1;
+            if (apart && neighbors_.touching[k]) {  // a contact ended
+              neighbors_.history[k] = ContactHistory{};
+              neighbors_.touching[k] = 0;
+            }
+          }
         }
-        continue;
+        // Pass 2: the touching pairs (two fixed beads never interact) into batches.
+        for (std::size_t c = 0; c < touching; ++c) {
+          const int k = touchPair[c];
+          const std::size_t i = static_cast<std::size_t>(touchRow[c]);
+          const std::size_t j = static_cast<std::size_t>(neighbors_.partner[k]);
+          const double invMassSum = p.invMass[i] + p.invMass[j];
+          if (invMassSum == 0.0) {
+            if (neighbors_.touching[k]) {
+              neighbors_.history[k] = ContactHistory{};
+              neighbors_.touching[k] = 0;
+            }
+            continue;
+          }
+          const Eigen::Vector3d d = p.position[i] - p.position[j];
+          const int l = b.count++;
+          pairOf[l] = k;
+          beadI[l] = i;
+          beadJ[l] = j;
+          b.dx[l] = d.x();
+          b.dy[l] = d.y();
+          b.dz[l] = d.z();
+          b.radiusI[l] = p.radius[i];
+          b.radiusJ[l] = p.radius[j];
+          b.invMassSum[l] = invMassSum;
+          b.invInertiaSum[l] = p.invInertia[i] + p.invInertia[j];
+          const Eigen::Vector3d& vi = p.velocity[i];
+          const Eigen::Vector3d& vj = p.velocity[j];
+          const Eigen::Vector3d& wi = p.angularVelocity[i];
+          const Eigen::Vector3d& wj = p.angularVelocity[j];
+          b.vix[l] = vi.x();
+          b.viy[l] = vi.y();
+          b.viz[l] = vi.z();
+          b.vjx[l] = vj.x();
+          b.vjy[l] = vj.y();
+          b.vjz[l] = vj.z();
+          b.wix[l] = wi.x();
+          b.wiy[l] = wi.y();
+          b.wiz[l] = wi.z();
+          b.wjx[l] = wj.x();
+          b.wjy[l] = wj.y();
+          b.wjz[l] = wj.z();
+          const ContactHistory& h = neighbors_.history[k];
+          b.sx[l] = h.shear.x();
+          b.sy[l] = h.shear.y();
+          b.sz[l] = h.shear.z();
+          if constexpr (kRolling == rolling::Model::Epsd2) {
+            b.qx[l] = h.rollingTorque.x();
+            b.qy[l] = h.rollingTorque.y();
+            b.qz[l] = h.rollingTorque.z();
+          }
+          if (b.count == PairBatch::kLanes) flush();
+        }
       }
-      const Eigen::Vector3d d = p.position[i] - p.position[j];
-      const double ri = p.radius[i];
-      const int l = b.count++;
-      pairOf[l] = k;
-      beadI[l] = i;
-      beadJ[l] = j;
-      b.dx[l] = d.x();
-      b.dy[l] = d.y();
-      b.dz[l] = d.z();
-      b.radiusI[l] = ri;
-      b.radiusJ[l] = p.radius[j];
-      b.invMassSum[l] = invMassSum;
-      b.invInertiaSum[l] = p.invInertia[i] + p.invInertia[j];
-      const Eigen::Vector3d& vi = p.velocity[i];
-      const Eigen::Vector3d& vj = p.velocity[j];
-      const Eigen::Vector3d& wi = p.angularVelocity[i];
-      const Eigen::Vector3d& wj = p.angularVelocity[j];
-      b.vix[l] = vi.x();
-      b.viy[l] = vi.y();
-      b.viz[l] = vi.z();
-      b.vjx[l] = vj.x();
-      b.vjy[l] = vj.y();
-      b.vjz[l] = vj.z();
-      b.wix[l] = wi.x();
-      b.wiy[l] = wi.y();
-      b.wiz[l] = wi.z();
-      b.wjx[l] = wj.x();
-      b.wjy[l] = wj.y();
-      b.wjz[l] = wj.z();
-      const ContactHistory& h = neighbors_.history[k];
-      b.sx[l] = h.shear.x();
-      b.sy[l] = h.shear.y();
-      b.sz[l] = h.shear.z();
-      if constexpr (kRolling == rolling::Model::Epsd2) {
-        b.qx[l] = h.rollingTorque.x();
-        b.qy[l] = h.rollingTorque.y();
-        b.qz[l] = h.rollingTorque.z();
-      }
-      if (b.count == PairBatch::kLanes) flush();
     }
     if (b.count > 0) flush();
     tallies_[static_cast<std::size_t>(thread)].merge(tally);
   });
 
-  // 2. Each bead: its pair forces gathered (team) and its wall contacts.
-  pool_->parallelFor(n, kBeadGrain, [&](std::size_t beadBegin, std::size_t beadEnd, int thread) {
+  // 2. Each bead: its cross pairs' shares and its wall contacts.
+  forEachBlock([&](int block, int thread) {
+    const std::size_t beadBegin = static_cast<std::size_t>(blocks_.blockStart[block]);
+    const std::size_t beadEnd = static_cast<std::size_t>(blocks_.blockStart[block + 1]);
     ForceTally tally;
     PairBatch& b = scratch_[static_cast<std::size_t>(thread)]->batch;
     std::size_t wallBead[PairBatch::kLanes], wallSlot[PairBatch::kLanes];
@@ -737,27 +791,13 @@ void World::computeForces() {
       b.count = 0;
     };
     for (std::size_t i = beadBegin; i < beadEnd; ++i) {
-      if (!direct) {
-        Eigen::Vector3d f = p.mass[i] * g, t = Eigen::Vector3d::Zero();
-        double budget = 0.0;
-        for (int c = neighbors_.columnStart[i]; c < neighbors_.columnStart[i + 1]; ++c) {
-          const int k = neighbors_.pairIndex[static_cast<std::size_t>(c)];
-          if (!neighbors_.touching[k]) continue;
-          const PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
-          f -= pf.force;
-          t += pf.torqueJ;
-          budget += pf.budgetJ;
-        }
-        for (int k = neighbors_.rowStart[i]; k < neighbors_.rowStart[i + 1]; ++k) {
-          if (!neighbors_.touching[k]) continue;
-          const PairForce& pf = pairForce_[static_cast<std::size_t>(k)];
-          f += pf.force;
-          t += pf.torqueI;
-          budget += pf.budgetI;
-        }
-        p.force[i] = f;
-        p.torque[i] = t;
-        p.rollingBudget[i] = budget;
+      // The cross pairs' shares, by increasing i.
+      for (int c = blocks_.crossStart[i]; c < blocks_.crossStart[i + 1]; ++c) {
+        if (!neighbors_.touching[blocks_.crossPair[static_cast<std::size_t>(c)]]) continue;
+        const CrossForce& cf = crossForce_[static_cast<std::size_t>(c)];
+        p.force[i] += cf.force;
+        p.torque[i] += cf.torque;
+        if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += cf.budget;
       }
 
       // The pan, for the beads Bullet pairs with the pan body: its contacts go into a batch for

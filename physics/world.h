@@ -21,6 +21,7 @@
 #include "contact_model/pair_batch.h"
 #include "physics/broadphase_bullet.h"
 #include "physics/disc_geometry.h"
+#include "physics/force_blocks.h"
 #include "physics/neighbor_list.h"
 #include "physics/particle_store.h"
 #include "physics/step_diagnostics.h"
@@ -39,6 +40,13 @@ struct WorldSettings {
   double broadphaseScale = 100.0;  ///< Bullet units per metre
   BroadphaseKind broadphase = BroadphaseKind::SweepAndPrune;
   int threads = 1;  ///< worker threads for forces and integration (results do not depend on it)
+  /// 2^forceBlockLevels spatial blocks fix each bead's force summation order (force_blocks.h);
+  /// the results depend on it (in the last bits), not on `threads`. Teams larger than the block
+  /// count leave threads idle in the pair loop.
+  int forceBlockLevels = 1;
+  /// Re-sort the bead arrays in space (force_blocks.h: spatialOrder) every this many neighbour
+  /// list builds; 0 = never. Bead indices then change: ParticleStore::id follows each bead.
+  int reorderInterval = 0;
   double impactSpeed = 2.0;         ///< for the contact-time check (unit: m/s)
   bool forceTimeStep = false;       ///< run even if dt fails the check
   bool trackElasticEnergy = false;  ///< sum contact elastic energy each step
@@ -101,14 +109,12 @@ class World {
  private:
   template <rolling::Model kRolling>
   void computeForces();
-  /// One pair's contribution, kept per pair when a team of threads computes the forces, so that
-  /// each bead sums its forces in the same fixed order as one thread does (bit-identical results
-  /// with 1 or N threads; see computeForces).
-  struct PairForce {
-    Eigen::Vector3d force;    ///< on i; j gets -force (unit: N)
-    Eigen::Vector3d torqueI;  ///< (unit: N m)
-    Eigen::Vector3d torqueJ;  ///< (unit: N m)
-    double budgetI, budgetJ;  ///< edem rolling torque magnitudes (unit: N m)
+  /// A cross pair's share for its partner j (see force_blocks.h): written by the thread of i's
+  /// block, added to j after all blocks are done.
+  struct CrossForce {
+    Eigen::Vector3d force;   ///< on j (unit: N)
+    Eigen::Vector3d torque;  ///< on j (unit: N m)
+    double budget;           ///< edem rolling torque magnitude for j (unit: N m)
   };
   /// A thread's share of the step's contact diagnostics (a cache line of its own: the threads
   /// update theirs once per chunk of work).
@@ -125,8 +131,13 @@ class World {
   void wallContact(std::size_t i, const WallContact& c, const PairParams& params,
                    const Eigen::Vector3d& wallVelocity, const Eigen::Vector3d& wallOmega,
                    ContactHistory& history, ForceTally& tally);
+  /// body(block, thread) for every force block, block b on thread b mod threads.
+  template <class Body>
+  void forEachBlock(Body&& body);
   void prepare();
   void updateNeighbors();
+  /// Re-sorts beads, pair and wall histories and Bullet's proxies into spatialOrder.
+  void reorder();
   /// discBead_ from discBeads_ (after a rebuild or a load).
   void markDiscBeads();
   verlet::BeadArrays beadArrays();
@@ -148,16 +159,17 @@ class World {
   std::vector<Eigen::Vector3d> positionAtBuild_;
   std::vector<ContactHistory> wallHistory_;  ///< (N x wallSlots)
   std::vector<std::uint8_t> wallTouching_;   ///< (N x wallSlots)
-  std::vector<PairForce> pairForce_;         ///< (P) this step's pair contributions
+  ForceBlocks blocks_;                       ///< force-order blocks of the current list
+  std::vector<CrossForce> crossForce_;       ///< (cross pairs) this step's shares for j
   std::vector<ForceTally> tallies_;          ///< (threads)
   /// A thread's scratch for the contact loops, on cache lines of its own.
   struct alignas(64) ThreadScratch {
     PairBatch batch;
-    std::vector<int> touchPair, touchRow;  ///< touching pairs of a chunk and their rows
+    std::vector<int> touchPair, touchRow;  ///< candidate/touching pairs of a chunk, their rows
   };
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;  ///< (threads)
   std::vector<std::uint8_t> beadStatus_;  ///< (N) 1 = non-finite, 2 = left the pan, this step
-  std::vector<double> blockKinetic_, blockPotential_;  ///< energy partial sums (blocks)
+  std::vector<double> blockKinetic_, blockPotential_;  ///< energy partial sums (force blocks)
   std::vector<int> blockFlagged_;                      ///< beads with a status, per block
   std::vector<double> displacement2_;                  ///< (N) |x - x_build|^2 this step
   std::vector<double> threadMax_;                      ///< (threads) partial maxima

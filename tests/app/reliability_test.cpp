@@ -175,15 +175,19 @@ TEST(Reliability, InjectedNaNStopsTheRunWithExitCode4) {
   TempDir dir("rel-nan");
   const fs::path out = dir.path() / "nan";
   RunRequest r = request(out);
-  r.afterSpinStep = [](World& w, long k) {
-    if (k == 100) w.particles().velocity[7].y() = std::numeric_limits<double>::quiet_NaN();
+  int id = -1;  // of the bead poisoned; the run re-sorts its beads, messages name ids
+  r.afterSpinStep = [&id](World& w, long k) {
+    if (k != 100) return;
+    id = w.particles().id[7];
+    w.particles().velocity[7].y() = std::numeric_limits<double>::quiet_NaN();
   };
   std::ostringstream text;
   EXPECT_EQ(runCase(r, text), kExitNumericalFailure);
   const std::string log = slurp(partialDir(out) / "log.txt");
   EXPECT_NE(log.find("numerical failure"), std::string::npos) << log;
   EXPECT_NE(log.find("NaN"), std::string::npos) << log;
-  EXPECT_NE(log.find("bead 7 "), std::string::npos) << log;
+  ASSERT_GE(id, 0);
+  EXPECT_NE(log.find("bead " + std::to_string(id) + " "), std::string::npos) << log;
   EXPECT_NE(log.find("time step"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(partialDir(out) / "summary.json"));

@@ -97,6 +97,13 @@ TEST(VtuWriter, VtkReadsBackEveryBeadAndFieldExactly) {
   const ParticleStore& p = world->particles();
   const std::size_t n = p.size();
   ASSERT_GT(n, 100u);
+  // The disc case keeps its beads in a spatial order: point k of the file is bead id k, stored
+  // at index at[k] (not k).
+  const std::vector<int> at = p.indexOfId();
+  ASSERT_GT(world->diagnostics().reorders, 0);
+  std::size_t moved = 0;
+  for (std::size_t k = 0; k < n; ++k) moved += at[k] != static_cast<int>(k) ? 1 : 0;
+  ASSERT_GT(moved, n / 2) << "beads not re-sorted: the test would not check the id order";
   const fs::path file = dir.path() / "beads_000001.vtu";
   writeVtu(file, *world);
   EXPECT_FALSE(fs::exists(file.string() + ".tmp-" + std::to_string(::getpid())));
@@ -112,9 +119,10 @@ TEST(VtuWriter, VtkReadsBackEveryBeadAndFieldExactly) {
 
   const auto& positions = vtk["positions"];
   ASSERT_EQ(positions.size(), n);
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t k = 0; k < n; ++k)
     for (int c = 0; c < 3; ++c)
-      expectClose(positions[i][c].get<double>(), p.position[i][c], "position " + std::to_string(i));
+      expectClose(positions[k][c].get<double>(), p.position[at[k]][c],
+                  "position " + std::to_string(k));
 
   const std::vector<int> contacts = world->contactCounts();
   const Eigen::Vector3d g = world->settings().gravity;
@@ -137,22 +145,23 @@ TEST(VtuWriter, VtkReadsBackEveryBeadAndFieldExactly) {
 
   double sumSpin = 0.0, sumForce = 0.0;
   int sumContacts = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::string at = " of bead " + std::to_string(i);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = static_cast<std::size_t>(at[k]);  // bead id k
+    const std::string of = " of bead " + std::to_string(k);
     const Eigen::Vector3d f =
         p.lost[i] ? Eigen::Vector3d::Zero() : Eigen::Vector3d(p.force[i] - p.mass[i] * g);
-    EXPECT_EQ(arrays["id"]["values"][i].get<long>(), static_cast<long>(i));
-    expectClose(arrays["radius"]["values"][i].get<double>(), p.radius[i], "radius" + at);
-    expectClose(arrays["speed"]["values"][i].get<double>(), p.velocity[i].norm(), "speed" + at);
-    EXPECT_EQ(arrays["contacts"]["values"][i].get<int>(), contacts[i]) << "contacts" << at;
-    EXPECT_EQ(arrays["lost"]["values"][i].get<int>(), i == lostBead ? 1 : 0) << "lost" << at;
+    EXPECT_EQ(arrays["id"]["values"][k].get<long>(), static_cast<long>(k));
+    expectClose(arrays["radius"]["values"][k].get<double>(), p.radius[i], "radius" + of);
+    expectClose(arrays["speed"]["values"][k].get<double>(), p.velocity[i].norm(), "speed" + of);
+    EXPECT_EQ(arrays["contacts"]["values"][k].get<int>(), contacts[i]) << "contacts" << of;
+    EXPECT_EQ(arrays["lost"]["values"][k].get<int>(), i == lostBead ? 1 : 0) << "lost" << of;
     for (int c = 0; c < 3; ++c) {
-      expectClose(arrays["velocity"]["values"][3 * i + c].get<double>(), p.velocity[i][c],
-                  "velocity" + at);
-      expectClose(arrays["angular_velocity"]["values"][3 * i + c].get<double>(),
-                  p.angularVelocity[i][c], "angular_velocity" + at);
-      expectClose(arrays["contact_force"]["values"][3 * i + c].get<double>(), f[c],
-                  "contact_force" + at);
+      expectClose(arrays["velocity"]["values"][3 * k + c].get<double>(), p.velocity[i][c],
+                  "velocity" + of);
+      expectClose(arrays["angular_velocity"]["values"][3 * k + c].get<double>(),
+                  p.angularVelocity[i][c], "angular_velocity" + of);
+      expectClose(arrays["contact_force"]["values"][3 * k + c].get<double>(), f[c],
+                  "contact_force" + of);
     }
     sumSpin += p.angularVelocity[i].norm();
     sumForce += f.norm();

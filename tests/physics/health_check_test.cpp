@@ -56,12 +56,15 @@ TEST(HealthCheck, EnergyBoundIsTheDocumentedFormula) {
 TEST(HealthCheck, InjectedNaNIsReportedWithItsBead) {
   auto w = smallWorld();
   HealthCheck check(*w, 2.0);
+  // The bead at index 7; the step may re-sort the beads (disc case), its id goes with it.
+  const int id = w->particles().id[7];
   w->particles().velocity[7].x() = std::numeric_limits<double>::quiet_NaN();
   w->step();
   const HealthReport r = check.check(*w);
   ASSERT_EQ(r.event, HealthEvent::NonFinite) << r.message;
-  EXPECT_EQ(r.bead, 7);
-  EXPECT_NE(r.message.find("bead 7"), std::string::npos) << r.message;
+  ASSERT_GE(r.bead, 0);
+  EXPECT_EQ(w->particles().id[static_cast<std::size_t>(r.bead)], id);
+  EXPECT_NE(r.message.find("bead " + std::to_string(id) + " "), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("time step"), std::string::npos) << r.message;
 }
 
@@ -110,13 +113,15 @@ TEST(HealthCheck, RunawayBeadIsAnEnergyBlowUp) {
   HealthCheck check(*w, 2.0);
   // 60 m/s, in mid-air well above the bed: far above twice the wall speed plus a fall through
   // the pan (about 5 m/s), and nothing to hit in one step.
+  const int id = w->particles().id[11];
   w->particles().position[11] = panPoint(*w, 0.0, 0.12);
   w->particles().velocity[11] = 60.0 * w->disc()->across();
   w->invalidateNeighbors();
   w->step();
   const HealthReport rep = check.check(*w);
   ASSERT_EQ(rep.event, HealthEvent::EnergyBlowUp) << rep.message;
-  EXPECT_EQ(rep.bead, 11);
+  ASSERT_GE(rep.bead, 0);
+  EXPECT_EQ(w->particles().id[static_cast<std::size_t>(rep.bead)], id);
   EXPECT_GT(rep.velocity.norm(), 50.0);
 }
 
@@ -126,14 +131,17 @@ TEST(HealthCheck, CrushedContactIsReportedWithItsPartner) {
   ParticleStore& p = w->particles();
   const double d = 2 * p.radius[0];
   // Two beads in mid-air, 40 % d into each other.
+  const int idA = p.id[20], idB = p.id[21];
   p.position[20] = panPoint(*w, 0.0, 0.12);
   p.position[21] = p.position[20] + Eigen::Vector3d(0.6 * d, 0.0, 0.0);
   w->invalidateNeighbors();
   w->step();
   const HealthReport rep = check.check(*w);
   ASSERT_EQ(rep.event, HealthEvent::Overlap) << rep.message;
-  EXPECT_TRUE(rep.bead == 20 || rep.bead == 21) << rep.message;
-  EXPECT_EQ(rep.partner, rep.bead == 20 ? "bead 21" : "bead 20");
+  ASSERT_GE(rep.bead, 0);
+  const int id = w->particles().id[static_cast<std::size_t>(rep.bead)];  // messages name ids
+  EXPECT_TRUE(id == idA || id == idB) << rep.message;
+  EXPECT_EQ(rep.partner, "bead " + std::to_string(id == idA ? idB : idA));
   EXPECT_GT(rep.overlapRatio, 0.3);
 }
 

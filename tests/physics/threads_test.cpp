@@ -1,6 +1,6 @@
-// The thread count changes how fast a run goes, never what it computes: forces are kept per pair
-// and summed per bead in a fixed order, energies over fixed blocks (physics/world.cpp), so runs
-// with 1, 2 and 3 threads give bit-identical trajectories.
+// The thread count changes how fast a run goes, never what it computes: each bead sums its forces
+// in an order fixed by the force blocks (physics/force_blocks.h), energies are summed per block,
+// so runs with 1, 2 and 3 threads give bit-identical trajectories.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -18,8 +18,9 @@ struct Outcome {
   int contacts;
 };
 
-Outcome runWith(int threads, rolling::Model model) {
+Outcome runWith(int threads, rolling::Model model, int blockLevels = 1) {
   DiscCase c;
+  c.world.forceBlockLevels = blockLevels;
   c.fillFraction = 0.012;  // ~1 000 beads: several chunks of work per loop
   c.disc.inclination = 0.9;
   c.world.threads = threads;
@@ -42,6 +43,19 @@ TEST(Threads, TrajectoryIsBitIdenticalForOneTwoAndThreeThreads) {
     EXPECT_EQ(one.maxForce, three.maxForce);
     EXPECT_EQ(one.contacts, two.contacts);
   }
+}
+
+TEST(Threads, FourBlocksGiveTheSameBitsOnOneTwoAndThreeThreads) {
+  // Four blocks: two per thread with 2 threads, and 2 + 1 + 1 with 3 (block b on thread b mod 3).
+  const Outcome one = runWith(1, rolling::Model::Epsd2, 2);
+  const Outcome two = runWith(2, rolling::Model::Epsd2, 2);
+  const Outcome three = runWith(3, rolling::Model::Epsd2, 2);
+  EXPECT_GT(one.contacts, 500);
+  EXPECT_EQ(one.hash, two.hash);
+  EXPECT_EQ(one.hash, three.hash);
+  EXPECT_EQ(one.kinetic, three.kinetic);
+  // The block count is part of the model of summation: another count gives other last bits.
+  EXPECT_NE(one.hash, runWith(1, rolling::Model::Epsd2, 1).hash);
 }
 
 TEST(Threads, PoolRunsEveryChunkExactlyOnce) {

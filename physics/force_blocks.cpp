@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: MIT
+#include "physics/force_blocks.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace discsim {
+
+namespace {
+
+/// Bisects order[lo, hi) recursively down to groups of at most kLeaf beads.
+void bisect(const std::vector<Eigen::Vector3d>& x, std::vector<int>& order, std::size_t lo,
+            std::size_t hi) {
+  constexpr std::size_t kLeaf = 8;
+  if (hi - lo <= kLeaf) return;
+  Eigen::Vector3d lower = x[static_cast<std::size_t>(order[lo])], upper = lower;
+  for (std::size_t c = lo + 1; c < hi; ++c) {
+    lower = lower.cwiseMin(x[static_cast<std::size_t>(order[c])]);
+    upper = upper.cwiseMax(x[static_cast<std::size_t>(order[c])]);
+  }
+  int axis = 0;
+  (upper - lower).maxCoeff(&axis);
+  const std::size_t mid = lo + (hi - lo) / 2;
+  std::nth_element(order.begin() + static_cast<long>(lo), order.begin() + static_cast<long>(mid),
+                   order.begin() + static_cast<long>(hi), [&](int a, int b) {
+                     const double xa = x[static_cast<std::size_t>(a)][axis];
+                     const double xb = x[static_cast<std::size_t>(b)][axis];
+                     return xa < xb || (xa == xb && a < b);
+                   });
+  bisect(x, order, lo, mid);
+  bisect(x, order, mid, hi);
+}
+
+}  // namespace
+
+std::vector<int> spatialOrder(const std::vector<Eigen::Vector3d>& position,
+                              const std::vector<std::uint8_t>& lost) {
+  const std::size_t n = position.size();
+  std::vector<int> order;
+  order.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!lost[i]) order.push_back(static_cast<int>(i));
+  bisect(position, order, 0, order.size());
+  for (std::size_t i = 0; i < n; ++i)
+    if (lost[i]) order.push_back(static_cast<int>(i));
+  return order;
+}
+
+void ForceBlocks::build(std::size_t n, const NeighborList& list, int levels) {
+  if (levels < 0 || levels > 7) throw std::invalid_argument("force block levels must be in [0, 7]");
+  const std::size_t blocks = std::size_t{1} << levels;
+  blockStart.resize(blocks + 1);
+  for (std::size_t b = 0; b <= blocks; ++b) blockStart[b] = static_cast<int>(n * b / blocks);
+  // The block of bead i: blocks are equal ranges, so it is found by a short walk.
+  auto blockOf = [&](std::size_t i, std::size_t from) {
+    while (static_cast<std::size_t>(blockStart[from + 1]) <= i) ++from;
+    return from;
+  };
+
+  // The cross pairs, bucketed by partner; rows are visited by increasing i, so each partner's
+  // pairs come out by increasing i.
+  const std::size_t rows = list.rowStart.empty() ? 0 : std::min(n, list.rowStart.size() - 1);
+  crossStart.assign(n + 1, 0);
+  crossSlot.assign(list.pairCount(), -1);
+  for (std::size_t i = 0, bi = 0; i < rows; ++i) {
+    bi = blockOf(i, bi);
+    const std::size_t end = static_cast<std::size_t>(blockStart[bi + 1]);
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(list.partner[static_cast<std::size_t>(k)]);
+      if (j >= end) ++crossStart[j + 1];
+    }
+  }
+  for (std::size_t j = 0; j < n; ++j) crossStart[j + 1] += crossStart[j];
+  crossPair.resize(static_cast<std::size_t>(crossStart[n]));
+  std::vector<int> fill(crossStart.begin(), crossStart.end() - 1);
+  for (std::size_t i = 0, bi = 0; i < rows; ++i) {
+    bi = blockOf(i, bi);
+    const std::size_t end = static_cast<std::size_t>(blockStart[bi + 1]);
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(list.partner[static_cast<std::size_t>(k)]);
+      if (j < end) continue;
+      const int c = fill[j]++;
+      crossPair[static_cast<std::size_t>(c)] = k;
+      crossSlot[static_cast<std::size_t>(k)] = c;
+    }
+  }
+}
+
+}  // namespace discsim

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: MIT
+// A fixed split of the beads into blocks that fixes the order in which each bead sums its contact
+// forces, whatever the number of threads.
+//
+// Blocks are 2^levels contiguous, equal ranges of bead indices. World keeps the bead arrays in a
+// spatial order (spatialOrder, re-applied every few list builds), so each block is a compact
+// region of the bed and few pairs cross between blocks. A pair (i, j) of the Verlet list (i < j)
+// is "cross" when i and j sit in different blocks.
+//
+// The force order this gives (World::computeForces): a block's thread visits its rows in order;
+// each pair is evaluated by the thread of its row bead i, which adds it to i at once, and to j at
+// once if j is in the same block. A cross pair's share for j goes to a slot; each bead adds its
+// slots (by increasing i) after all blocks are done. So a bead sums: gravity, its in-block pairs
+// in list order, its cross slots by increasing i, then its walls. One thread visiting the blocks
+// one after the other makes exactly the same additions as a team running them side by side: the
+// trajectories are bit-identical for any thread count.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "physics/neighbor_list.h"
+
+namespace discsim {
+
+struct ForceBlocks {
+  std::vector<int> blockStart;  ///< first bead of each block, then N                 (K+1)
+  std::vector<int> crossStart;  ///< CSR offsets into crossPair, per partner j        (N+1)
+  std::vector<int> crossPair;   ///< cross pairs k of each partner j, by increasing i (C)
+  std::vector<int> crossSlot;   ///< slot (index into crossPair) of pair k, or -1     (P)
+
+  int count() const { return blockStart.empty() ? 0 : static_cast<int>(blockStart.size()) - 1; }
+  std::size_t crossCount() const { return crossPair.size(); }
+
+  /// Splits n beads into 2^levels ranges (levels in [0, 7]) and indexes the cross pairs of
+  /// `list`.
+  void build(std::size_t n, const NeighborList& list, int levels);
+};
+
+/// A spatial order of the beads, as oldOfNew (the bead to put at each index): the beads are
+/// bisected recursively at the median along the longest side of their bounding box, down to
+/// groups of 8, so every range of 2^-k of the order is a compact region (a k-d tree order). Lost
+/// beads come last, by index. A function of the positions alone (ties broken by index).
+std::vector<int> spatialOrder(const std::vector<Eigen::Vector3d>& position,
+                              const std::vector<std::uint8_t>& lost);
+
+}  // namespace discsim

@@ -1,0 +1,212 @@
+// The spatial re-sort of the beads (physics/force_blocks.h, World::reorder) and the force blocks
+// built on it: the order is a permutation that keeps space compact, the neighbour list keeps
+// every pair and its contact history through a renumbering, and a run that re-sorts its beads
+// follows the same trajectories, bead by bead, as one that never does.
+#include "physics/force_blocks.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <iostream>
+#include <map>
+#include <random>
+
+#include "physics/disc_setup.h"
+#include "physics/neighbor_list.h"
+
+namespace discsim {
+namespace {
+
+std::vector<Eigen::Vector3d> randomCloud(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Eigen::Vector3d> x(n);
+  for (auto& p : x) p = Eigen::Vector3d(u(rng), 0.5 * u(rng), 0.25 * u(rng));  // a slab
+  return x;
+}
+
+TEST(SpatialOrder, IsAPermutationWithLostBeadsLast) {
+  const std::size_t n = 1000;
+  const std::vector<Eigen::Vector3d> x = randomCloud(n, 3);
+  std::vector<std::uint8_t> lost(n, 0);
+  lost[10] = lost[500] = lost[999] = 1;
+  const std::vector<int> order = spatialOrder(x, lost);
+  ASSERT_EQ(order.size(), n);
+  std::vector<int> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(sorted[k], static_cast<int>(k));
+  EXPECT_EQ(order[n - 3], 10);
+  EXPECT_EQ(order[n - 2], 500);
+  EXPECT_EQ(order[n - 1], 999);
+  EXPECT_EQ(spatialOrder(x, lost), order);  // a function of the positions alone
+}
+
+TEST(SpatialOrder, HalvesAreSeparatedAlongTheLongestSide) {
+  // The first cut is at the median of x (the slab's longest side): every bead of the first half
+  // lies at or left of every bead of the second.
+  const std::size_t n = 1001;
+  const std::vector<Eigen::Vector3d> x = randomCloud(n, 4);
+  const std::vector<int> order = spatialOrder(x, std::vector<std::uint8_t>(n, 0));
+  double leftMax = -1.0, rightMin = 2.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double xk = x[static_cast<std::size_t>(order[k])].x();
+    if (k < n / 2)
+      leftMax = std::max(leftMax, xk);
+    else
+      rightMin = std::min(rightMin, xk);
+  }
+  EXPECT_LE(leftMax, rightMin);
+}
+
+/// Pairs closer than `cut` by brute force, as (i, j), i < j.
+std::vector<std::pair<int, int>> closePairs(const std::vector<Eigen::Vector3d>& x, double cut) {
+  std::vector<std::pair<int, int>> pairs;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    for (std::size_t j = i + 1; j < x.size(); ++j)
+      if ((x[i] - x[j]).norm() < cut) pairs.emplace_back(static_cast<int>(i), static_cast<int>(j));
+  return pairs;
+}
+
+double crossFraction(const std::vector<Eigen::Vector3d>& x, double cut, int levels) {
+  NeighborList list;
+  list.rebuild(x.size(), closePairs(x, cut));
+  ForceBlocks blocks;
+  blocks.build(x.size(), list, levels);
+  return static_cast<double>(blocks.crossCount()) / static_cast<double>(list.pairCount());
+}
+
+TEST(ForceBlocks, SpatialOrderKeepsFewPairsAcrossBlocks) {
+  const std::size_t n = 2000;
+  const double cut = 0.04;
+  const std::vector<Eigen::Vector3d> x = randomCloud(n, 5);
+  std::vector<Eigen::Vector3d> sorted(n);
+  const std::vector<int> order = spatialOrder(x, std::vector<std::uint8_t>(n, 0));
+  for (std::size_t k = 0; k < n; ++k) sorted[k] = x[static_cast<std::size_t>(order[k])];
+  // In random order about half of all pairs cross two blocks (3/4 with four); sorted, only the
+  // pairs near the cutting planes do.
+  const double randomTwo = crossFraction(x, cut, 1), sortedTwo = crossFraction(sorted, cut, 1);
+  const double sortedFour = crossFraction(sorted, cut, 2);
+  EXPECT_GT(randomTwo, 0.4);
+  EXPECT_LT(sortedTwo, 0.1);
+  EXPECT_LT(sortedFour, 0.2);
+  EXPECT_GT(sortedFour, sortedTwo);
+}
+
+TEST(ForceBlocks, CrossPairsAreIndexedByPartnerInRowOrder) {
+  const std::size_t n = 300;
+  const std::vector<Eigen::Vector3d> x = randomCloud(n, 6);
+  NeighborList list;
+  list.rebuild(n, closePairs(x, 0.08));
+  ForceBlocks blocks;
+  blocks.build(n, list, 2);
+  ASSERT_EQ(blocks.count(), 4);
+  EXPECT_EQ(blocks.blockStart.front(), 0);
+  EXPECT_EQ(blocks.blockStart.back(), static_cast<int>(n));
+  auto blockOf = [&](int i) {
+    int b = 0;
+    while (blocks.blockStart[b + 1] <= i) ++b;
+    return b;
+  };
+  std::size_t cross = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+      const int j = list.partner[k];
+      const bool isCross = blockOf(static_cast<int>(i)) != blockOf(j);
+      cross += isCross ? 1 : 0;
+      ASSERT_EQ(blocks.crossSlot[k] >= 0, isCross);
+      if (isCross) {
+        ASSERT_EQ(blocks.crossPair[blocks.crossSlot[k]], k);
+      }
+    }
+  EXPECT_EQ(cross, blocks.crossCount());
+  EXPECT_GT(cross, 0u);
+  // Each partner's slots run by increasing row bead i.
+  for (std::size_t j = 0; j < n; ++j)
+    for (int c = blocks.crossStart[j]; c + 1 < blocks.crossStart[j + 1]; ++c)
+      EXPECT_LT(blocks.crossPair[c], blocks.crossPair[c + 1]);
+}
+
+TEST(NeighborListPermute, KeepsEveryPairAndFlipsTheHistoryOfReversedPairs) {
+  const std::size_t n = 200;
+  const std::vector<Eigen::Vector3d> x = randomCloud(n, 7);
+  NeighborList list;
+  list.rebuild(n, closePairs(x, 0.1));
+  ASSERT_GT(list.pairCount(), 100u);
+  std::map<std::pair<int, int>, Eigen::Vector3d> shear;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+      list.history[k].shear = Eigen::Vector3d(static_cast<double>(i), list.partner[k], k);
+      list.history[k].rollingTorque = 2.0 * list.history[k].shear;
+      list.touching[k] = static_cast<std::uint8_t>(k % 2);
+      shear[{static_cast<int>(i), list.partner[k]}] = list.history[k].shear;
+    }
+  std::vector<int> newOfOld(n);
+  for (std::size_t i = 0; i < n; ++i)
+    newOfOld[i] = static_cast<int>((i * 37 + 11) % n);  // 37 coprime to 200
+  const NeighborList before = list;
+  list.permute(newOfOld);
+  ASSERT_EQ(list.pairCount(), before.pairCount());
+  std::vector<int> oldOfNew(n);
+  for (std::size_t i = 0; i < n; ++i)
+    oldOfNew[static_cast<std::size_t>(newOfOld[i])] = static_cast<int>(i);
+  std::size_t flipped = 0;
+  for (std::size_t a = 0; a < n; ++a)
+    for (int k = list.rowStart[a]; k < list.rowStart[a + 1]; ++k) {
+      const int b = list.partner[k];
+      ASSERT_GT(b, static_cast<int>(a));
+      if (k > list.rowStart[a]) {
+        ASSERT_GT(b, list.partner[k - 1]);
+      }
+      const int i = oldOfNew[a], j = oldOfNew[static_cast<std::size_t>(b)];
+      const bool reversed = i > j;
+      const auto it = shear.find(reversed ? std::make_pair(j, i) : std::make_pair(i, j));
+      ASSERT_NE(it, shear.end());
+      const Eigen::Vector3d want = reversed ? Eigen::Vector3d(-it->second) : it->second;
+      EXPECT_EQ(list.history[k].shear, want);
+      EXPECT_EQ(list.history[k].rollingTorque, 2.0 * want);
+      flipped += reversed ? 1 : 0;
+    }
+  EXPECT_GT(flipped, 0u);
+}
+
+TEST(WorldReorder, ResortedRunFollowsTheSameBeadsAsAnUnsortedOne) {
+  // The same settling bed with and without re-sorting (every 2nd list build, epsd2 so that the
+  // rolling spring history is carried too): only the order of the additions differs, so bead by
+  // bead (by id) the two runs agree to rounding. A lost or sign-flipped contact history would
+  // show at the scale of the shear springs' displacements (micrometres).
+  auto run = [](int interval) {
+    DiscCase c;
+    c.fillFraction = 0.006;
+    c.world.reorderInterval = interval;
+    c.world.rollingModel = rolling::Model::Epsd2;
+    auto world = makeDiscWorld(c);
+    world->advance(0.1);  // the bed lands
+    world->disc()->setAngularSpeed(3.0);
+    world->advance(0.03);
+    return world;
+  };
+  const auto plain = run(0), sorted = run(2);
+  EXPECT_EQ(plain->diagnostics().reorders, 0);
+  EXPECT_GT(sorted->diagnostics().reorders, 3);
+  const ParticleStore &a = plain->particles(), &b = sorted->particles();
+  ASSERT_EQ(a.size(), b.size());
+  const std::vector<int> at = b.indexOfId();
+  std::size_t moved = 0;
+  double worst = 0.0, travel = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.id[i], static_cast<int>(i));
+    const std::size_t k = static_cast<std::size_t>(at[i]);
+    moved += k != i ? 1 : 0;
+    worst = std::max(worst, (a.position[i] - b.position[k]).norm());
+    travel = std::max(travel, a.velocity[i].norm());
+  }
+  EXPECT_GT(moved, a.size() / 2);
+  EXPECT_GT(plain->diagnostics().contactsPP, static_cast<int>(a.size()));
+  EXPECT_GT(travel, 0.05);  // the bed is moving (m/s)
+  EXPECT_LT(worst, 1e-9) << "largest position difference (m)";
+  std::cout << "largest position difference " << worst << " m over " << a.size() << " beads, "
+            << sorted->diagnostics().reorders << " re-sorts\n";
+}
+
+}  // namespace
+}  // namespace discsim
