@@ -49,9 +49,26 @@ std::vector<int> spatialOrder(const std::vector<Eigen::Vector3d>& position,
 void ForceBlocks::build(std::size_t n, const NeighborList& list, int levels) {
   if (levels < 0 || levels > 7) throw std::invalid_argument("force block levels must be in [0, 7]");
   const std::size_t blocks = std::size_t{1} << levels;
-  blockStart.resize(blocks + 1);
-  for (std::size_t b = 0; b <= blocks; ++b) blockStart[b] = static_cast<int>(n * b / blocks);
-  // The block of bead i: blocks are equal ranges, so it is found by a short walk.
+  const std::size_t rows = list.rowStart.empty() ? 0 : std::min(n, list.rowStart.size() - 1);
+  // Equal work rather than equal beads: a bead costs about as much as two candidate pairs (its
+  // integration, pan contacts and slots against the pair tests of its row), and since i < j in
+  // every pair, the rows of a lower block hold all its pairs with the blocks above.
+  auto weight = [&](std::size_t i) -> std::uint64_t {
+    return 2 + (i < rows ? static_cast<std::uint64_t>(list.rowStart[i + 1] - list.rowStart[i]) : 0);
+  };
+  std::uint64_t total = 0;
+  for (std::size_t i = 0; i < n; ++i) total += weight(i);
+  blockStart.assign(blocks + 1, static_cast<int>(n));
+  blockStart[0] = 0;
+  {
+    std::uint64_t sum = 0;
+    std::size_t b = 1;
+    for (std::size_t i = 0; i < n && b < blocks; ++i) {
+      while (b < blocks && sum * blocks >= total * b) blockStart[b++] = static_cast<int>(i);
+      sum += weight(i);
+    }
+  }
+  // The block of bead i: blocks are contiguous ranges, found by a short walk.
   auto blockOf = [&](std::size_t i, std::size_t from) {
     while (static_cast<std::size_t>(blockStart[from + 1]) <= i) ++from;
     return from;
@@ -59,7 +76,6 @@ void ForceBlocks::build(std::size_t n, const NeighborList& list, int levels) {
 
   // The cross pairs, bucketed by partner; rows are visited by increasing i, so each partner's
   // pairs come out by increasing i.
-  const std::size_t rows = list.rowStart.empty() ? 0 : std::min(n, list.rowStart.size() - 1);
   crossStart.assign(n + 1, 0);
   crossSlot.assign(list.pairCount(), -1);
   for (std::size_t i = 0, bi = 0; i < rows; ++i) {

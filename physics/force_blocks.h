@@ -2,8 +2,9 @@
 // A fixed split of the beads into blocks that fixes the order in which each bead sums its contact
 // forces, whatever the number of threads.
 //
-// Blocks are 2^levels contiguous, equal ranges of bead indices. World keeps the bead arrays in a
-// spatial order (spatialOrder, re-applied every few list builds), so each block is a compact
+// Blocks are 2^levels contiguous ranges of bead indices with about equal work (beads and
+// candidate pairs), cut anew at each list build from the list alone. World keeps the bead arrays in
+// a spatial order (spatialOrder, re-applied every few list builds), so each block is a compact
 // region of the bed and few pairs cross between blocks. A pair (i, j) of the Verlet list (i < j)
 // is "cross" when i and j sit in different blocks.
 //
@@ -33,8 +34,8 @@ struct ForceBlocks {
   int count() const { return blockStart.empty() ? 0 : static_cast<int>(blockStart.size()) - 1; }
   std::size_t crossCount() const { return crossPair.size(); }
 
-  /// Splits n beads into 2^levels ranges (levels in [0, 7]) and indexes the cross pairs of
-  /// `list`.
+  /// Splits n beads into 2^levels ranges (levels in [0, 7]) of about equal work for `list`
+  /// and indexes its cross pairs.
   void build(std::size_t n, const NeighborList& list, int levels);
 };
 

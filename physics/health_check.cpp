@@ -159,6 +159,14 @@ HealthReport HealthCheck::classifyRetired(const World& world) {
   const StepDiagnostics& d = world.diagnostics();
   const DiscGeometry* disc = world.disc();
   const bool newNonFinite = d.nonFinite > seenNonFinite_;
+  // A NaN spreads to the beads touching its bead within one step (through their contact forces);
+  // only the bead where it started has a non-finite position by then, so it is named first.
+  if (newNonFinite)
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.lost[i] && !seen_[static_cast<std::size_t>(p.id[i])] && !p.position[i].allFinite())
+        return report(
+            world, HealthEvent::NonFinite, static_cast<long>(i),
+            format("%d bead(s) with a non-finite state this step", d.nonFinite - seenNonFinite_));
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!p.lost[i] || seen_[static_cast<std::size_t>(p.id[i])]) continue;
     const Eigen::Vector3d& x = p.position[i];
@@ -230,22 +238,18 @@ HealthReport HealthCheck::check(const World& world) {
                          100.0 * limits_.maxOverlapRatio));
   }
 
-  // Each bead: a finite state, and its kinetic energy against its bound (a single runaway bead
-  // would hide in the bed's total).
+  // Each bead's kinetic energy against its bound (a single runaway bead would hide in the bed's
+  // total). World keeps the largest energy per kilogram of the step's active beads, so no scan
+  // is needed: the bound is perKg * m for every bead.
   const double perKg = beadEnergyBound(world, 1.0);
-  double activeMass = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p.lost[i]) continue;
+  const double activeMass = d.activeMass;
+  if (d.maxSpecificKinetic > perKg && d.maxSpecificKineticBead >= 0) {
+    const auto i = static_cast<std::size_t>(d.maxSpecificKineticBead);
     const double e = beadKinetic(p, i);
-    if (!std::isfinite(e) || !p.position[i].allFinite())
-      return report(world, HealthEvent::NonFinite, static_cast<long>(i),
-                    "a bead's state is not finite");
-    if (e > perKg * p.mass[i])
-      return report(world, HealthEvent::EnergyBlowUp, static_cast<long>(i),
-                    format("bead kinetic energy %.6g J above its bound %.6g J = %g m (v_rim^2 + "
-                           "2 g H)",
-                           e, perKg * p.mass[i], limits_.energySafety));
-    activeMass += p.mass[i];
+    return report(world, HealthEvent::EnergyBlowUp, static_cast<long>(i),
+                  format("bead kinetic energy %.6g J above its bound %.6g J = %g m (v_rim^2 + "
+                         "2 g H)",
+                         e, perKg * p.mass[i], limits_.energySafety));
   }
   if (d.kineticEnergy > perKg * activeMass)
     return report(world, HealthEvent::EnergyBlowUp, -1,

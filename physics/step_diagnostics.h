@@ -17,7 +17,12 @@ struct StepDiagnostics {
   // Energy (unit: J).
   double kineticEnergy = 0.0;    ///< translational + rotational
   double potentialEnergy = 0.0;  ///< gravitational, -sum m g . x
-  double elasticEnergy = 0.0;    ///< Hertz + tangential springs (only if tracked)
+  /// Largest kinetic energy per unit mass of an active bead (unit: J/kg) and its index (-1 =
+  /// none): the per-bead energy guard reads it instead of scanning the beads.
+  double maxSpecificKinetic = 0.0;
+  long maxSpecificKineticBead = -1;
+  double activeMass = 0.0;     ///< mass of the beads not retired (unit: kg)
+  double elasticEnergy = 0.0;  ///< Hertz + tangential springs (only if tracked)
   // Contacts this step.
   int contactsPP = 0;       ///< particle-particle contacts
   int contactsPW = 0;       ///< particle-wall contacts

@@ -493,13 +493,17 @@ void World::integrateSecondHalf() {
   blockKinetic_.assign(blocks, 0.0);
   blockPotential_.assign(blocks, 0.0);
   blockFlagged_.assign(blocks, 0);
+  blockMass_.assign(blocks, 0.0);
+  blockMaxSpecific_.assign(blocks, 0.0);
+  blockMaxBead_.assign(blocks, -1);
   beadStatus_.resize(n);
   forEachBlock([&](int block, int) {
     const std::size_t begin = static_cast<std::size_t>(blocks_.blockStart[block]);
     const std::size_t end = static_cast<std::size_t>(blocks_.blockStart[block + 1]);
     verlet::secondHalf(arrays, p.lost.data(), disc_ ? &pan : nullptr, begin, end, dt, edem,
                        beadStatus_.data());
-    double kinetic = 0.0, potential = 0.0;
+    double kinetic = 0.0, potential = 0.0, mass = 0.0, maxSpecific = 0.0;
+    long maxBead = -1;
     int flagged = 0;
     for (std::size_t i = begin; i < end; ++i) {
       if (p.lost[i]) continue;
@@ -507,18 +511,30 @@ void World::integrateSecondHalf() {
         ++flagged;
         continue;
       }
-      kinetic += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
-                 0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
+      const double e = 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
+                       0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
+      kinetic += e;
       potential -= p.mass[i] * g.dot(p.position[i]);
+      mass += p.mass[i];
+      const double specific = e / p.mass[i];
+      if (specific > maxSpecific) maxSpecific = specific, maxBead = static_cast<long>(i);
     }
-    blockKinetic_[static_cast<std::size_t>(block)] = kinetic;
-    blockPotential_[static_cast<std::size_t>(block)] = potential;
-    blockFlagged_[static_cast<std::size_t>(block)] = flagged;
+    const std::size_t b = static_cast<std::size_t>(block);
+    blockKinetic_[b] = kinetic;
+    blockPotential_[b] = potential;
+    blockFlagged_[b] = flagged;
+    blockMass_[b] = mass;
+    blockMaxSpecific_[b] = maxSpecific;
+    blockMaxBead_[b] = maxBead;
   });
-  double kinetic = 0.0, potential = 0.0;
+  double kinetic = 0.0, potential = 0.0, mass = 0.0, maxSpecific = 0.0;
+  long maxBead = -1;
   for (std::size_t b = 0; b < blocks; ++b) {
     kinetic += blockKinetic_[b];
     potential += blockPotential_[b];
+    mass += blockMass_[b];
+    if (blockMaxSpecific_[b] > maxSpecific)
+      maxSpecific = blockMaxSpecific_[b], maxBead = blockMaxBead_[b];
     if (blockFlagged_[b] == 0) continue;
     const std::size_t end = static_cast<std::size_t>(blocks_.blockStart[b + 1]);
     for (std::size_t i = static_cast<std::size_t>(blocks_.blockStart[b]); i < end; ++i) {
@@ -539,6 +555,9 @@ void World::integrateSecondHalf() {
   }
   diag_.kineticEnergy = kinetic;
   diag_.potentialEnergy = potential;
+  diag_.activeMass = mass;
+  diag_.maxSpecificKinetic = maxSpecific;
+  diag_.maxSpecificKineticBead = maxBead;
 }
 
 void World::ForceTally::merge(const ForceTally& t) {

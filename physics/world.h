@@ -170,6 +170,8 @@ class World {
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;  ///< (threads)
   std::vector<std::uint8_t> beadStatus_;  ///< (N) 1 = non-finite, 2 = left the pan, this step
   std::vector<double> blockKinetic_, blockPotential_;  ///< energy partial sums (force blocks)
+  std::vector<double> blockMass_, blockMaxSpecific_;   ///< active mass, max KE/m (force blocks)
+  std::vector<long> blockMaxBead_;                     ///< bead of blockMaxSpecific_
   std::vector<int> blockFlagged_;                      ///< beads with a status, per block
   std::vector<double> displacement2_;                  ///< (N) |x - x_build|^2 this step
   std::vector<double> threadMax_;                      ///< (threads) partial maxima
