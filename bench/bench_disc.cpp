@@ -11,7 +11,7 @@
 // "guard-us" is the time per step of the numerical guards (physics/health_check.h), which the
 // timed loop runs after every step as `discsim run` does; us/step includes it.
 //
-//   bench_disc [--fd 2,5] [--ai 50] [--rs 10] [--warmup 1.0] [--measure 0.5] [--skin 0.5e-3]
+//   bench_disc [--fd 2,5] [--ai 50] [--rs 10] [--warmup 1.0] [--measure 0.5] [--skin 2e-3]
 //              [--broadphase sap,dbvt] [--threads 1,2] [--reps 5]
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   CLI::App app{"bench_disc - time discsim on the study's disc case"};
   std::vector<double> fills{2.0, 5.0};
   double ai = 50.0, rs = 10.0, warmup = 1.0, measure = 0.5, dt = 4e-5;
-  std::vector<double> skins{0.5e-3};
+  std::vector<double> skins{discsim::WorldSettings{}.skin};
   std::vector<std::string> broadphases{"sap"};
   std::vector<int> threadCounts{1};
   std::string rolling = "edem";

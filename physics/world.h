@@ -35,7 +35,7 @@ class ThreadPool;
 struct WorldSettings {
   double timeStep = 4.0e-5;                  ///< dt (unit: s)
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< (unit: m/s^2)
-  double skin = 0.5e-3;                      ///< Verlet skin (unit: m)
+  double skin = 2.0e-3;                      ///< Verlet skin (unit: m)
   rolling::Model rollingModel = rolling::Model::Edem;
   double broadphaseScale = 100.0;  ///< Bullet units per metre
   BroadphaseKind broadphase = BroadphaseKind::SweepAndPrune;
