@@ -10,8 +10,8 @@
 // thread spins briefly (pause), then yields its core, then sleeps (std::atomic::wait), so a
 // quiet machine gets spin-speed handoffs and a busy one degrades to the one-thread speed.
 //
-// Work is split into chunks taken in any order by any thread: callers must make results
-// independent of which thread ran what (World sums per pair and per bead in fixed orders).
+// run() calls a job once on each thread of the team: World gives thread t the force blocks
+// t, t + T, ... and fixes every summation order by the blocks, so results do not depend on T.
 #pragma once
 
 #include <atomic>
@@ -34,26 +34,6 @@ class ThreadPool {
   ThreadPool& operator=(const ThreadPool&) = delete;
 
   int size() const { return static_cast<int>(workers_.size()) + 1; }
-
-  /// Calls body(begin, end, thread) over [0, count) in chunks of `grain` items, on every thread
-  /// of the team (thread in [0, size())); returns when all chunks are done.
-  template <class Body>
-  void parallelFor(std::size_t count, std::size_t grain, Body&& body) {
-    if (count == 0) return;
-    if (workers_.empty() || count <= grain) {
-      body(std::size_t{0}, count, 0);
-      return;
-    }
-    const std::size_t chunks = (count + grain - 1) / grain;
-    std::atomic<std::size_t> next{0};
-    run([&](int thread) {
-      for (std::size_t c = next.fetch_add(1, std::memory_order_relaxed); c < chunks;
-           c = next.fetch_add(1, std::memory_order_relaxed)) {
-        const std::size_t begin = c * grain;
-        body(begin, std::min(count, begin + grain), thread);
-      }
-    });
-  }
 
   /// Calls job(thread) once on each thread of the team and waits for all.
   void run(const std::function<void(int)>& job);

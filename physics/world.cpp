@@ -490,52 +490,40 @@ void World::integrateSecondHalf() {
     pan.outerRadius2 = outer * outer;
   }
   const std::size_t blocks = static_cast<std::size_t>(blocks_.count());
-  blockKinetic_.assign(blocks, 0.0);
-  blockPotential_.assign(blocks, 0.0);
-  blockFlagged_.assign(blocks, 0);
-  blockMass_.assign(blocks, 0.0);
-  blockMaxSpecific_.assign(blocks, 0.0);
-  blockMaxBead_.assign(blocks, -1);
+  blockSums_.assign(blocks, BlockSums{});
   beadStatus_.resize(n);
   forEachBlock([&](int block, int) {
     const std::size_t begin = static_cast<std::size_t>(blocks_.blockStart[block]);
     const std::size_t end = static_cast<std::size_t>(blocks_.blockStart[block + 1]);
     verlet::secondHalf(arrays, p.lost.data(), disc_ ? &pan : nullptr, begin, end, dt, edem,
                        beadStatus_.data());
-    double kinetic = 0.0, potential = 0.0, mass = 0.0, maxSpecific = 0.0;
-    long maxBead = -1;
-    int flagged = 0;
+    BlockSums sums;
     for (std::size_t i = begin; i < end; ++i) {
       if (p.lost[i]) continue;
       if (beadStatus_[i] != 0) {
-        ++flagged;
+        ++sums.flagged;
         continue;
       }
       const double e = 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
                        0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
-      kinetic += e;
-      potential -= p.mass[i] * g.dot(p.position[i]);
-      mass += p.mass[i];
+      sums.kinetic += e;
+      sums.potential -= p.mass[i] * g.dot(p.position[i]);
+      sums.mass += p.mass[i];
       const double specific = e / p.mass[i];
-      if (specific > maxSpecific) maxSpecific = specific, maxBead = static_cast<long>(i);
+      if (specific > sums.maxSpecific)
+        sums.maxSpecific = specific, sums.maxBead = static_cast<long>(i);
     }
-    const std::size_t b = static_cast<std::size_t>(block);
-    blockKinetic_[b] = kinetic;
-    blockPotential_[b] = potential;
-    blockFlagged_[b] = flagged;
-    blockMass_[b] = mass;
-    blockMaxSpecific_[b] = maxSpecific;
-    blockMaxBead_[b] = maxBead;
+    blockSums_[static_cast<std::size_t>(block)] = sums;
   });
-  double kinetic = 0.0, potential = 0.0, mass = 0.0, maxSpecific = 0.0;
-  long maxBead = -1;
+  BlockSums total;
   for (std::size_t b = 0; b < blocks; ++b) {
-    kinetic += blockKinetic_[b];
-    potential += blockPotential_[b];
-    mass += blockMass_[b];
-    if (blockMaxSpecific_[b] > maxSpecific)
-      maxSpecific = blockMaxSpecific_[b], maxBead = blockMaxBead_[b];
-    if (blockFlagged_[b] == 0) continue;
+    const BlockSums& sums = blockSums_[b];
+    total.kinetic += sums.kinetic;
+    total.potential += sums.potential;
+    total.mass += sums.mass;
+    if (sums.maxSpecific > total.maxSpecific)
+      total.maxSpecific = sums.maxSpecific, total.maxBead = sums.maxBead;
+    if (sums.flagged == 0) continue;
     const std::size_t end = static_cast<std::size_t>(blocks_.blockStart[b + 1]);
     for (std::size_t i = static_cast<std::size_t>(blocks_.blockStart[b]); i < end; ++i) {
       if (beadStatus_[i] == 0) continue;
@@ -553,11 +541,11 @@ void World::integrateSecondHalf() {
       neighborsStale_ = true;
     }
   }
-  diag_.kineticEnergy = kinetic;
-  diag_.potentialEnergy = potential;
-  diag_.activeMass = mass;
-  diag_.maxSpecificKinetic = maxSpecific;
-  diag_.maxSpecificKineticBead = maxBead;
+  diag_.kineticEnergy = total.kinetic;
+  diag_.potentialEnergy = total.potential;
+  diag_.activeMass = total.mass;
+  diag_.maxSpecificKinetic = total.maxSpecific;
+  diag_.maxSpecificKineticBead = total.maxBead;
 }
 
 void World::ForceTally::merge(const ForceTally& t) {

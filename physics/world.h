@@ -169,12 +169,17 @@ class World {
   };
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;  ///< (threads)
   std::vector<std::uint8_t> beadStatus_;  ///< (N) 1 = non-finite, 2 = left the pan, this step
-  std::vector<double> blockKinetic_, blockPotential_;  ///< energy partial sums (force blocks)
-  std::vector<double> blockMass_, blockMaxSpecific_;   ///< active mass, max KE/m (force blocks)
-  std::vector<long> blockMaxBead_;                     ///< bead of blockMaxSpecific_
-  std::vector<int> blockFlagged_;                      ///< beads with a status, per block
-  std::vector<double> displacement2_;                  ///< (N) |x - x_build|^2 this step
-  std::vector<double> threadMax_;                      ///< (threads) partial maxima
+  /// A force block's sums over its beads this step (added over the blocks in order).
+  struct BlockSums {
+    double kinetic = 0.0, potential = 0.0;  ///< (unit: J)
+    double mass = 0.0;                      ///< active beads (unit: kg)
+    double maxSpecific = 0.0;               ///< largest KE / m (unit: J/kg)
+    long maxBead = -1;                      ///< its bead
+    int flagged = 0;                        ///< beads with a status (to retire)
+  };
+  std::vector<BlockSums> blockSums_;    ///< (force blocks)
+  std::vector<double> displacement2_;   ///< (N) |x - x_build|^2 this step
+  std::vector<double> threadMax_;       ///< (threads) partial maxima
   std::vector<std::uint8_t> discBead_;  ///< (N) 1 = Bullet pairs the bead with the pan
   double maxDisplacement2_ = 0.0;
   bool prepared_ = false;

@@ -58,18 +58,19 @@ TEST(Threads, FourBlocksGiveTheSameBitsOnOneTwoAndThreeThreads) {
   EXPECT_NE(one.hash, runWith(1, rolling::Model::Epsd2, 1).hash);
 }
 
-TEST(Threads, PoolRunsEveryChunkExactlyOnce) {
+TEST(Threads, PoolRunsTheJobOnceOnEveryThread) {
   ThreadPool pool(3);
   EXPECT_EQ(pool.size(), 3);
-  std::vector<int> hits(10007, 0);
   std::vector<int> perThread(3, 0);
+  std::vector<int> hits(10007, 0);
   for (int round = 0; round < 50; ++round)
-    pool.parallelFor(hits.size(), 64, [&](std::size_t begin, std::size_t end, int thread) {
-      for (std::size_t i = begin; i < end; ++i) ++hits[i];
-      perThread[static_cast<std::size_t>(thread)] += static_cast<int>(end - begin);
+    pool.run([&](int thread) {
+      ++perThread[static_cast<std::size_t>(thread)];
+      // Thread t takes every third item from t, as World hands out its blocks.
+      for (std::size_t i = static_cast<std::size_t>(thread); i < hits.size(); i += 3) ++hits[i];
     });
   for (int h : hits) ASSERT_EQ(h, 50);
-  EXPECT_EQ(perThread[0] + perThread[1] + perThread[2], 50 * 10007);
+  EXPECT_EQ(perThread, (std::vector<int>{50, 50, 50}));
 }
 
 TEST(Threads, BadThreadCountIsRejected) { EXPECT_THROW(ThreadPool(0), std::invalid_argument); }
