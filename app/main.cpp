@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
   run->add_option("--threads", threads,
                   "worker threads (results are bit-identical for any count); default "
                   "$DISCSIM_THREADS or all cores")
-      ->check(CLI::Range(1, 1024));
+      ->check(CLI::Range(1, 256));
   bool noImages = false;
   std::optional<double> frames;
   std::optional<long> imageSize;

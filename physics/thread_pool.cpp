@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
+#include <string>
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
@@ -43,34 +44,41 @@ void waitUntil(Pred pred, const std::atomic<unsigned>* word, unsigned seen) {
 int defaultThreadCount() {
   if (const char* env = std::getenv("DISCSIM_THREADS")) {
     const int n = std::atoi(env);
-    if (n >= 1) return n;
+    if (n >= 1) return std::min(n, 256);
   }
-  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 256);
 }
 
 ThreadPool::ThreadPool(int threads) {
-  if (threads < 1) throw std::invalid_argument("thread count must be >= 1");
+  if (threads < 1 || threads > (1 << kParticipantBits))
+    throw std::invalid_argument("thread count must be in 1.." +
+                                std::to_string(1 << kParticipantBits));
   workers_.reserve(static_cast<std::size_t>(threads - 1));
   for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { workerLoop(t); });
 }
 
 ThreadPool::~ThreadPool() {
-  stop_ = true;
+  stop_.store(true, std::memory_order_relaxed);  // published by the word (release)
   job_ = nullptr;
-  generation_.fetch_add(1, std::memory_order_release);
-  generation_.notify_all();
+  publish(0);
   for (std::thread& w : workers_) w.join();
 }
 
-void ThreadPool::run(const std::function<void(int)>& job) {
-  if (workers_.empty()) {
-    job(0);
+void ThreadPool::publish(unsigned participantsLess1) {
+  const unsigned generation = (word_.load(std::memory_order_relaxed) >> kParticipantBits) + 1;
+  word_.store((generation << kParticipantBits) | participantsLess1, std::memory_order_release);
+  word_.notify_all();
+}
+
+void ThreadPool::run(const std::function<void(int)>& job, int participants) {
+  if (participants < 0 || participants > size()) participants = size();
+  if (participants <= 1) {
+    if (participants == 1) job(0);
     return;
   }
   job_ = &job;
-  pending_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
-  generation_.fetch_add(1, std::memory_order_release);
-  generation_.notify_all();
+  pending_.store(participants - 1, std::memory_order_relaxed);
+  publish(static_cast<unsigned>(participants - 1));
   job(0);
   // The caller waits by spinning and yielding (a worker finishing last does not notify).
   waitUntil([this] { return pending_.load(std::memory_order_acquire) == 0; }, nullptr, 0);
@@ -80,10 +88,17 @@ void ThreadPool::run(const std::function<void(int)>& job) {
 void ThreadPool::workerLoop(int thread) {
   unsigned seen = 0;
   for (;;) {
-    waitUntil([&] { return generation_.load(std::memory_order_acquire) != seen; }, &generation_,
-              seen);
-    seen = generation_.load(std::memory_order_acquire);
-    if (stop_) return;
+    unsigned word = seen;
+    waitUntil(
+        [&] {
+          word = word_.load(std::memory_order_acquire);
+          return word != seen;
+        },
+        &word_, seen);
+    seen = word;
+    if (stop_.load(std::memory_order_relaxed)) return;
+    const unsigned participants = (word & ((1u << kParticipantBits) - 1)) + 1;
+    if (static_cast<unsigned>(thread) >= participants) continue;  // the caller does not wait
     (*job_)(thread);
     pending_.fetch_sub(1, std::memory_order_acq_rel);
   }

@@ -27,7 +27,7 @@ int defaultThreadCount();
 
 class ThreadPool {
  public:
-  /// threads >= 1: the caller plus threads - 1 workers.
+  /// threads in 1..256: the caller plus threads - 1 workers.
   explicit ThreadPool(int threads);
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
@@ -35,17 +35,25 @@ class ThreadPool {
 
   int size() const { return static_cast<int>(workers_.size()) + 1; }
 
-  /// Calls job(thread) once on each thread of the team and waits for all.
-  void run(const std::function<void(int)>& job);
+  /// Calls job(thread) once on each of the threads 0 .. participants - 1 (all by default) and
+  /// waits for them. Threads beyond that wake but neither run the job nor hold the caller, so a
+  /// team larger than the work (or a worker the OS has descheduled) costs no extra wait.
+  void run(const std::function<void(int)>& job, int participants = -1);
 
  private:
   void workerLoop(int thread);
+  /// Hands out the next job word (only the caller writes it) and wakes the workers.
+  void publish(unsigned participantsLess1);
 
   std::vector<std::thread> workers_;
   const std::function<void(int)>* job_ = nullptr;
-  std::atomic<unsigned> generation_{0};  ///< bumped to hand out a job (or to stop)
-  std::atomic<int> pending_{0};          ///< workers still running the current job
-  bool stop_ = false;
+  // The job word: a generation count (bumped to hand out a job, or to stop) above the job's
+  // participant count less one (low kParticipantBits). One word, so a worker that skipped a job
+  // and wakes late never pairs one job's generation with another's participants.
+  static constexpr unsigned kParticipantBits = 8;
+  std::atomic<unsigned> word_{0};
+  std::atomic<int> pending_{0};    ///< participating workers still running the current job
+  std::atomic<bool> stop_{false};  ///< a worker that skipped a job may read it while it is set
 };
 
 }  // namespace discsim

@@ -3,6 +3,7 @@
 // so runs with 1, 2 and 3 threads give bit-identical trajectories.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstdint>
 #include <cstring>
 
@@ -73,7 +74,27 @@ TEST(Threads, PoolRunsTheJobOnceOnEveryThread) {
   EXPECT_EQ(perThread, (std::vector<int>{50, 50, 50}));
 }
 
-TEST(Threads, BadThreadCountIsRejected) { EXPECT_THROW(ThreadPool(0), std::invalid_argument); }
+TEST(Threads, OnlyTheParticipantsRunAJob) {
+  // Jobs alternate between 2 and 3 participants: a worker left out of one job must neither run
+  // it nor run the next one twice (it may wake only after the caller has handed out the next).
+  ThreadPool pool(3);
+  std::vector<std::atomic<int>> perThread(3);
+  int expectedLast = 0;
+  for (int round = 0; round < 2000; ++round) {
+    const int participants = round % 2 == 0 ? 2 : 3;
+    expectedLast += participants == 3 ? 1 : 0;
+    pool.run([&](int thread) { perThread[static_cast<std::size_t>(thread)]++; }, participants);
+  }
+  pool.run([&](int thread) { perThread[static_cast<std::size_t>(thread)]++; }, 1);
+  EXPECT_EQ(perThread[0].load(), 2001);
+  EXPECT_EQ(perThread[1].load(), 2000);
+  EXPECT_EQ(perThread[2].load(), expectedLast);
+}
+
+TEST(Threads, BadThreadCountIsRejected) {
+  EXPECT_THROW(ThreadPool(0), std::invalid_argument);
+  EXPECT_THROW(ThreadPool(257), std::invalid_argument);
+}
 
 }  // namespace
 }  // namespace discsim
