@@ -12,7 +12,7 @@
 // timed loop runs after every step as `discsim run` does; us/step includes it.
 //
 //   bench_disc [--fd 2,5] [--ai 50] [--rs 10] [--warmup 1.0] [--measure 0.5] [--skin 2e-3]
-//              [--broadphase sap,dbvt] [--threads 1,2] [--reps 5]
+//              [--broadphase sap,dbvt,sap-lab,sap-pan,...] [--threads 1,2] [--reps 5]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -30,7 +30,7 @@ namespace {
 
 struct Variant {
   double fd = 0.0, skin = 0.0;
-  discsim::BroadphaseKind broadphase = discsim::BroadphaseKind::SweepAndPrune;
+  std::string broadphase;  ///< sap, dbvt (frame auto), with -lab or -pan: that frame
   int threads = 1;
   discsim::DiscCase c;
   std::unique_ptr<discsim::World> world;
@@ -72,9 +72,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--dt", dt, "time step, s")->capture_default_str();
   app.add_option("--skin", skins, "Verlet skins, m (list)")->delimiter(',')->capture_default_str();
-  app.add_option("--broadphase", broadphases, "Bullet broadphases: sap, dbvt (list)")
+  app.add_option("--broadphase", broadphases,
+                 "Bullet broadphases: sap, dbvt (pairs found in the frame WorldSettings picks), "
+                 "sap-lab, dbvt-lab, sap-pan, dbvt-pan (in that frame) (list)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"sap", "dbvt"}))
+      ->check(CLI::IsMember({"sap", "dbvt", "sap-lab", "dbvt-lab", "sap-pan", "dbvt-pan"}))
       ->capture_default_str();
   app.add_option("--threads", threadCounts, "thread counts (list)")
       ->delimiter(',')
@@ -96,8 +98,7 @@ int main(int argc, char** argv) {
           Variant v;
           v.fd = fd;
           v.skin = skin;
-          v.broadphase = b == "sap" ? discsim::BroadphaseKind::SweepAndPrune
-                                    : discsim::BroadphaseKind::DynamicTree;
+          v.broadphase = b;
           v.threads = t;
           discsim::CaseConfig config;
           config.set("run.fill_degree_percent", discsim::CaseValue(fd));
@@ -107,7 +108,12 @@ int main(int argc, char** argv) {
           config.set("run.rolling_model", discsim::CaseValue(rolling));
           v.c = config.toDiscCase();
           v.c.world.skin = skin;
-          v.c.world.broadphase = v.broadphase;
+          v.c.world.broadphase = b.rfind("sap", 0) == 0 ? discsim::BroadphaseKind::SweepAndPrune
+                                                        : discsim::BroadphaseKind::DynamicTree;
+          v.c.world.broadphaseFrame =
+              b.find("-lab") != std::string::npos   ? discsim::BroadphaseFrame::Lab
+              : b.find("-pan") != std::string::npos ? discsim::BroadphaseFrame::Pan
+                                                    : discsim::BroadphaseFrame::Auto;
           v.c.world.threads = t;
           std::fprintf(stderr, "preparing FD %.2f %% skin %.2f mm %s %d thread(s)...\n", fd,
                        skin * 1e3, b.c_str(), t);
@@ -151,7 +157,7 @@ int main(int argc, char** argv) {
       v.builds += d.listBuilds - before.listBuilds;
     }
 
-  std::printf("%6s %6s %7s %5s %3s %10s %8s %9s %9s %8s %6s %6s %6s %9s %9s %10s %8s %18s\n", "FD%",
+  std::printf("%6s %6s %7s %8s %3s %10s %8s %9s %9s %8s %6s %6s %6s %9s %9s %10s %8s %18s\n", "FD%",
               "beads", "skin_mm", "bp", "thr", "Mpsteps/s", "min-max", "us/step", "cpu-us/st",
               "guard-us", "bp%", "force%", "integ%", "steps/bld", "ms/build", "pairs/bead",
               "cache/bd", "state hash");
@@ -163,13 +169,12 @@ int main(int argc, char** argv) {
     const double staged = bp + fo + in;
     const double buildsPerRound = static_cast<double>(v.builds) / reps;
     std::printf(
-        "%6.2f %6.0f %7.3f %5s %3d %10.2f %4.1f-%-4.1f %8.1f %9.1f %8.2f %6.1f %6.1f %6.1f %9.1f "
+        "%6.2f %6.0f %7.3f %8s %3d %10.2f %4.1f-%-4.1f %8.1f %9.1f %8.2f %6.1f %6.1f %6.1f %9.1f "
         "%9.3f "
         "%10.2f "
         "%8.2f %18llx\n",
-        v.fd, n, v.skin * 1e3,
-        v.broadphase == discsim::BroadphaseKind::SweepAndPrune ? "sap" : "dbvt", v.threads,
-        1e-6 * rate, 1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
+        v.fd, n, v.skin * 1e3, v.broadphase.c_str(), v.threads, 1e-6 * rate,
+        1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
         1e-6 * *std::max_element(v.rate.begin(), v.rate.end()), 1e6 * n / rate,
         1e6 * median(v.cpu) / static_cast<double>(stepsPerRound),
         1e6 * median(v.guard) / static_cast<double>(stepsPerRound), 100 * bp / staged,

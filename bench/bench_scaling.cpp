@@ -6,8 +6,16 @@
 // resident size after the timed steps, and the peak (filling builds every lattice site of the
 // pan for a moment), each less the process's size before building the world, over N.
 //
+// step1_s: the first step, which makes the broadphase and inserts every bead (start-up cost).
+// The pan speed: 10 rpm at every size (--similarity rpm), or scaled from 10 rpm at the study's
+// pan so that the Froude number omega^2 R / g stays that of the study (--similarity froude, the
+// pan granulator's scale-up rule: the same flow regime in a larger pan, 5.9 rpm at 1 m).
+// At a fixed rpm the rim of a 1 m pan runs 2.9 times faster, the beads move further per step
+// and the Verlet list is rebuilt more often: a cost of the faster flow, not of the bead count.
+//
 //   bench_scaling [--beads 1000,5000,20000,100000] [--threads 1] [--settle 0.2] [--warmup 0.1]
-//                 [--measure 0.04]
+//                 [--measure 0.04] [--similarity froude|rpm] [--broadphase sap|dbvt]
+//                 [--frame auto|lab|pan]
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -39,25 +47,33 @@ long currentRssKiB() {
 }
 
 struct Result {
-  double beads, diameter, rate, usPerStep, pairsPerBead, stepsPerBuild, peakPerBead,
+  double beads, diameter, rpm, firstStep, rate, usPerStep, pairsPerBead, stepsPerBuild, peakPerBead,
       residentPerBead;
 };
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
-               discsim::BroadphaseKind broadphase) {
+               discsim::BroadphaseKind broadphase, bool froude, discsim::BroadphaseFrame frame) {
   const double scale = std::cbrt(static_cast<double>(target) / 4306.0);
+  const double rpm = froude ? 10.0 / std::sqrt(scale) : 10.0;
   discsim::CaseConfig config;
   config.set("run.fill_degree_percent", discsim::CaseValue(5.0));
   config.set("run.inclination_deg", discsim::CaseValue(50.0));
-  config.set("run.speed_rpm", discsim::CaseValue(10.0));
+  config.set("run.speed_rpm", discsim::CaseValue(rpm));
   config.set("pan.diameter_m", discsim::CaseValue(0.35 * scale));
   config.set("pan.depth_m", discsim::CaseValue(0.20 * scale));
   config.set("run.settle_max_s", discsim::CaseValue(settle));
   discsim::DiscCase c = config.toDiscCase();
   c.world.threads = threads;
   c.world.broadphase = broadphase;
+  c.world.broadphaseFrame = frame;
   const long before = currentRssKiB();
   auto world = discsim::makeDiscWorld(c);
+  // The first step makes the broadphase and inserts every bead: a start-up cost of each run
+  // (and of each restart from a checkpoint).
+  const auto s0 = std::chrono::steady_clock::now();
+  world->step();
+  const double firstStep =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
   discsim::settleBed(*world, c);
   world->disc()->setAngularSpeed(c.spinSpeed);
   world->advance(warmup);
@@ -71,6 +87,8 @@ Result measure(long target, int threads, double settle, double warmup, double se
   const long builds = d.listBuilds - d0.listBuilds;
   return {n,
           2.0 * c.disc.radius,
+          rpm,
+          firstStep,
           n * static_cast<double>(steps) / wall,
           1e6 * wall / static_cast<double>(steps),
           d.candidatePairsPerBead,
@@ -86,10 +104,21 @@ int main(int argc, char** argv) {
   std::vector<long> sizes{1000, 5000, 20000, 100000};
   int threads = 1;
   std::string broadphase = "sap";
+  std::string similarity = "froude";
+  std::string frame = "auto";
   double settle = 0.2, warmup = 0.1, seconds = 0.04;
   app.add_option("--beads", sizes, "bead counts (list)")->delimiter(',')->capture_default_str();
   app.add_option("--broadphase", broadphase, "Bullet broadphase: sap (sweep and prune), dbvt")
       ->check(CLI::IsMember({"sap", "dbvt"}))
+      ->capture_default_str();
+  app.add_option("--similarity", similarity,
+                 "pan speed at each size: froude (omega^2 R / g of the study's 10 rpm), rpm "
+                 "(10 rpm at every size)")
+      ->check(CLI::IsMember({"froude", "rpm"}))
+      ->capture_default_str();
+  app.add_option("--frame", frame,
+                 "frame Bullet finds pairs in: auto (the pan's from 10 000 beads on), lab, pan")
+      ->check(CLI::IsMember({"auto", "lab", "pan"}))
       ->capture_default_str();
   app.add_option("--threads", threads, "worker threads")
       ->check(CLI::Range(1, 256))
@@ -99,8 +128,8 @@ int main(int argc, char** argv) {
   app.add_option("--measure", seconds, "timed simulated time, s")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  std::printf("%8s %7s %11s %9s %10s %10s %10s %10s\n", "beads", "D_m", "Mpsteps/s", "us/step",
-              "pairs/bead", "steps/bld", "B/bead", "peakB/bead");
+  std::printf("%8s %7s %6s %8s %11s %9s %10s %10s %10s %10s\n", "beads", "D_m", "rpm", "step1_s",
+              "Mpsteps/s", "us/step", "pairs/bead", "steps/bld", "B/bead", "peakB/bead");
   std::fflush(stdout);
   double reference = 0.0;
   for (long target : sizes) {
@@ -111,7 +140,11 @@ int main(int argc, char** argv) {
       close(fds[0]);
       const Result r = measure(target, threads, settle, warmup, seconds,
                                broadphase == "dbvt" ? discsim::BroadphaseKind::DynamicTree
-                                                    : discsim::BroadphaseKind::SweepAndPrune);
+                                                    : discsim::BroadphaseKind::SweepAndPrune,
+                               similarity == "froude",
+                               frame == "lab"   ? discsim::BroadphaseFrame::Lab
+                               : frame == "pan" ? discsim::BroadphaseFrame::Pan
+                                                : discsim::BroadphaseFrame::Auto);
       if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(1);
       _exit(0);
     }
@@ -126,9 +159,11 @@ int main(int argc, char** argv) {
       return 1;
     }
     if (reference == 0.0) reference = r.rate;
-    std::printf("%8.0f %7.3f %11.2f %9.1f %10.2f %10.1f %10.0f %10.0f   (%.0f %% of the first)\n",
-                r.beads, r.diameter, 1e-6 * r.rate, r.usPerStep, r.pairsPerBead, r.stepsPerBuild,
-                r.residentPerBead, r.peakPerBead, 100.0 * r.rate / reference);
+    std::printf(
+        "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %10.1f %10.0f %10.0f   (%.0f %% of the "
+        "first)\n",
+        r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep, r.pairsPerBead,
+        r.stepsPerBuild, r.residentPerBead, r.peakPerBead, 100.0 * r.rate / reference);
     std::fflush(stdout);
   }
   return 0;

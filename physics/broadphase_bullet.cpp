@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
+#include <vector>
 
 #include "physics/disc_geometry.h"
 
@@ -14,12 +15,114 @@ namespace discsim {
 
 namespace {
 constexpr int kDiscIndex = -1;
-}
+/// New sweep-and-prune proxies from this many on are inserted in bulk.
+constexpr std::size_t kBulkInsertion = 64;
+
+/// Sweep and prune that takes many proxies at once. Bullet inserts a proxy by sorting each of
+/// its six edges down its axis, an insertion sort costing O(N) per proxy: minutes for 100 000
+/// beads, at the first build and whenever the broadphase is made again. addBulk appends all the
+/// new edges, sorts each axis once and finds the overlaps with one sweep along x; the pair cache
+/// then holds the same pairs as after the one-by-one insertion (overlap on all three axes, by
+/// edge order), in another order, which no caller depends on.
+class BulkSweepAndPrune : public bt32BitAxisSweep3 {
+ public:
+  using bt32BitAxisSweep3::bt32BitAxisSweep3;
+
+  struct NewProxy {
+    btVector3 min, max;
+    void* owner;
+  };
+
+  /// Adds the proxies (their pairs with each other and with the proxies already present) and
+  /// returns their handles in the same order.
+  std::vector<btBroadphaseProxy*> addBulk(const std::vector<NewProxy>& proxies) {
+    if (m_raycastAccelerator) throw std::logic_error("bulk insertion needs no ray accelerator");
+    if (m_numHandles + proxies.size() + 1 > m_maxHandles)
+      throw std::length_error("sweep and prune: too many proxies");
+    std::vector<btBroadphaseProxy*> handles;
+    handles.reserve(proxies.size());
+    for (const NewProxy& np : proxies) {
+      unsigned mn[3], mx[3];
+      quantize(mn, np.min, 0);
+      quantize(mx, np.max, 1);
+      const unsigned h = allocHandle();
+      Handle* handle = getHandle(h);
+      handle->m_uniqueId = static_cast<int>(h);
+      handle->m_clientObject = np.owner;
+      handle->m_collisionFilterGroup = btBroadphaseProxy::DefaultFilter;
+      handle->m_collisionFilterMask = btBroadphaseProxy::AllFilter;
+      handle->m_aabbMin = np.min;
+      handle->m_aabbMax = np.max;
+      const unsigned limit = m_numHandles * 2;  // as in addHandle: the max sentinel moves up 2
+      for (int axis = 0; axis < 3; ++axis) {
+        m_pHandles[0].m_maxEdges[axis] += 2;
+        m_pEdges[axis][limit + 1] = m_pEdges[axis][limit - 1];
+        m_pEdges[axis][limit - 1].m_pos = mn[axis];
+        m_pEdges[axis][limit - 1].m_handle = h;
+        m_pEdges[axis][limit].m_pos = mx[axis];
+        m_pEdges[axis][limit].m_handle = h;
+      }
+      handles.push_back(handle);
+    }
+    // Each axis sorted once (edges 1 .. 2 n; 0 and 2 n + 1 are the sentinels). A min edge's
+    // position has its low bit clear and a max edge's set, so a box's min sorts below its max.
+    const unsigned last = m_numHandles * 2;
+    for (int axis = 0; axis < 3; ++axis) {
+      Edge* edges = m_pEdges[axis];
+      std::sort(edges + 1, edges + last + 1, [](const Edge& a, const Edge& b) {
+        return a.m_pos != b.m_pos ? a.m_pos < b.m_pos : a.m_handle < b.m_handle;
+      });
+      for (unsigned e = 1; e <= last; ++e) {
+        Handle* handle = getHandle(edges[e].m_handle);
+        if (edges[e].IsMax())
+          handle->m_maxEdges[axis] = e;
+        else
+          handle->m_minEdges[axis] = e;
+      }
+    }
+    // One sweep along x: a box opening while another is open overlaps it on x; the other two
+    // axes are tested as Bullet tests them (testOverlap2D, by edge order).
+    std::vector<unsigned> open;
+    std::vector<std::size_t> slot(m_maxHandles, 0);
+    const Edge* edges = m_pEdges[0];
+    for (unsigned e = 1; e <= last; ++e) {
+      const unsigned h = edges[e].m_handle;
+      if (edges[e].IsMax()) {
+        const std::size_t s = slot[h];
+        open[s] = open.back();
+        slot[open[s]] = s;
+        open.pop_back();
+        continue;
+      }
+      Handle* handle = getHandle(h);
+      for (unsigned other : open) {
+        Handle* o = getHandle(other);
+        if (testOverlap2D(handle, o, 1, 2)) {
+          m_pairCache->addOverlappingPair(handle, o);
+          if (m_userPairCallback) m_userPairCallback->addOverlappingPair(handle, o);
+        }
+      }
+      slot[h] = open.size();
+      open.push_back(h);
+    }
+    return handles;
+  }
+};
+
+}  // namespace
 
 struct BulletBroadphase::Impl {
   double scale;
   BroadphaseKind kind;
-  btDefaultCollisionConfiguration configuration;
+  // Bullet's narrowphase never runs here, so its pools of contact manifolds and collision
+  // algorithms (4096 each by default, about 10 MB) are cut to one element each.
+  static btDefaultCollisionConstructionInfo noNarrowphasePools() {
+    btDefaultCollisionConstructionInfo info;
+    info.m_defaultMaxPersistentManifoldPoolSize = 1;
+    info.m_defaultMaxCollisionAlgorithmPoolSize = 1;
+    return info;
+  }
+  btDefaultCollisionConfiguration configuration{noNarrowphasePools()};
   btCollisionDispatcher dispatcher{&configuration};
   // Created at the first update: the sweep-and-prune broadphase needs the world's bounds and a
   // handle capacity; both are re-made (and every proxy re-created) when outgrown.
@@ -44,6 +147,24 @@ struct BulletBroadphase::Impl {
     if (disc && proxy->m_clientObject == disc.get()) return kDiscIndex;
     return static_cast<int>(reinterpret_cast<std::uintptr_t>(proxy->m_clientObject) - 1);
   }
+  // The frame Bullet sees (frameRotation, frameOrigin: its axes and origin in the lab frame).
+  Eigen::Matrix3d frameRotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d frameOrigin = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d discRotation = Eigen::Matrix3d::Identity();  ///< the pan's pose, lab frame
+  Eigen::Vector3d discCentre = Eigen::Vector3d::Zero();        ///< (unit: m)
+
+  /// A lab-frame point in Bullet's frame and units.
+  btVector3 pointToBullet(const Eigen::Vector3d& x) const {
+    return toBullet(frameRotation.transpose() * (x - frameOrigin));
+  }
+  /// Places the pan body at its pose seen from the frame.
+  void placeDisc() {
+    if (!disc) return;
+    const Eigen::Matrix3d r = frameRotation.transpose() * discRotation;
+    btMatrix3x3 basis(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1),
+                      r(2, 2));
+    disc->setWorldTransform(btTransform(basis, pointToBullet(discCentre)));
+  }
   btVector3 toBullet(const Eigen::Vector3d& v) const {
     return btVector3(v.x() * scale, v.y() * scale, v.z() * scale);
   }
@@ -54,8 +175,21 @@ struct BulletBroadphase::Impl {
   }
   void clearWorld() {
     if (!world) return;
-    for (std::size_t i = 0; i < beads.size(); ++i) removeBead(i);
+    // Destroying a proxy scans the whole pair cache for its pairs, so destroying N of them costs
+    // N times the cache (minutes at 100 000 beads). The cache is emptied first, pair by pair
+    // from the back, each removal a hash lookup.
+    btOverlappingPairCache* cache = broadphase->getOverlappingPairCache();
+    for (int k = cache->getNumOverlappingPairs() - 1; k >= 0; --k) {
+      const btBroadphasePair& pair = cache->getOverlappingPairArray()[k];
+      cache->removeOverlappingPair(pair.m_pProxy0, pair.m_pProxy1, &dispatcher);
+    }
     if (disc) world->removeCollisionObject(disc.get());
+    if (kind == BroadphaseKind::DynamicTree)
+      for (std::size_t i = 0; i < beads.size(); ++i) removeBead(i);  // each proxy its own block
+    else
+      // The sweep and prune keeps its handles in one array, freed with it; removing them one by
+      // one would move each one's edges past all the others' (O(N^2)).
+      std::fill(beads.begin(), beads.end(), nullptr);
     world.reset();
     broadphase.reset();
   }
@@ -77,7 +211,7 @@ struct BulletBroadphase::Impl {
     if (kind == BroadphaseKind::SweepAndPrune)
       // No ray-cast accelerator: by default the sweep and prune keeps a second broadphase (a
       // dynamic AABB tree) in step with every proxy for ray tests, which nothing here makes.
-      broadphase = std::make_unique<bt32BitAxisSweep3>(boundsMin, boundsMax, capacity, nullptr,
+      broadphase = std::make_unique<BulkSweepAndPrune>(boundsMin, boundsMax, capacity, nullptr,
                                                        /*disableRaycastAccelerator=*/true);
     else
       broadphase = std::make_unique<btDbvtBroadphase>();
@@ -115,10 +249,16 @@ void BulletBroadphase::setDiscPose(const Eigen::Matrix3d& rotation, const Eigen:
   if (!m.disc) return;
   // The cylinder shape is centred, so its centre sits half the depth up the axis from the base.
   const double halfDepth = m.discShape->getHalfExtentsWithMargin().z() / m.scale;
-  const Eigen::Vector3d centre = origin + halfDepth * rotation.col(2);
-  btMatrix3x3 basis(rotation(0, 0), rotation(0, 1), rotation(0, 2), rotation(1, 0), rotation(1, 1),
-                    rotation(1, 2), rotation(2, 0), rotation(2, 1), rotation(2, 2));
-  m.disc->setWorldTransform(btTransform(basis, m.toBullet(centre)));
+  m.discRotation = rotation;
+  m.discCentre = origin + halfDepth * rotation.col(2);
+  m.placeDisc();
+}
+
+void BulletBroadphase::setFrame(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& origin) {
+  Impl& m = *impl_;
+  m.frameRotation = rotation;
+  m.frameOrigin = origin;
+  m.placeDisc();
 }
 
 void BulletBroadphase::permute(const std::vector<int>& newOfOld) {
@@ -156,7 +296,7 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
   int active = m.disc ? 1 : 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (lost[i]) continue;
-    const btVector3 c = m.toBullet(position[i]);
+    const btVector3 c = m.pointToBullet(position[i]);
     const double h = (radius[i] + margin) * m.scale;
     mn.setMin(c - btVector3(h, h, h));
     mx.setMax(c + btVector3(h, h, h));
@@ -168,12 +308,31 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
   btDispatcher* dispatcher = &m.dispatcher;
   btBroadphaseInterface* bp = m.broadphase.get();
   if (m.disc) bp->setAabb(m.disc->getBroadphaseHandle(), discMin, discMax, dispatcher);
+  // Many new beads (the first build, a broadphase made again) go into the sweep and prune at
+  // once; a few (beads added later) one by one.
+  if (m.kind == BroadphaseKind::SweepAndPrune) {
+    std::vector<BulkSweepAndPrune::NewProxy> fresh;
+    std::vector<std::size_t> freshBead;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (lost[i] || m.beads[i]) continue;
+      const btVector3 centre = m.pointToBullet(position[i]);
+      const double half = (radius[i] + margin) * m.scale;
+      const btVector3 extent(half, half, half);
+      fresh.push_back({centre - extent, centre + extent, Impl::beadTag(i)});
+      freshBead.push_back(i);
+    }
+    if (fresh.size() >= kBulkInsertion) {
+      const std::vector<btBroadphaseProxy*> handles =
+          static_cast<BulkSweepAndPrune*>(bp)->addBulk(fresh);
+      for (std::size_t k = 0; k < handles.size(); ++k) m.beads[freshBead[k]] = handles[k];
+    }
+  }
   for (std::size_t i = 0; i < n; ++i) {
     if (lost[i]) {  // a retired bead leaves the broadphase for good
       m.removeBead(i);
       continue;
     }
-    const btVector3 centre = m.toBullet(position[i]);
+    const btVector3 centre = m.pointToBullet(position[i]);
     const double half = (radius[i] + margin) * m.scale;
     const btVector3 extent(half, half, half);
     if (!m.beads[i])

@@ -53,6 +53,11 @@ class BulletBroadphase {
   void setDisc(const DiscSpec& spec);
   /// Moves the pan body to its current pose (called every step).
   void setDiscPose(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& origin);
+  /// The frame in which Bullet sees beads and pan (its axes as columns of `rotation` and its
+  /// origin, both in the lab frame; the lab frame by default). Pairs are found at one instant,
+  /// so any rigid frame finds the same pairs; in the pan's own frame the beads riding with the
+  /// pan barely move between builds, so the sweep and prune has few edges to swap.
+  void setFrame(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& origin);
 
   /// Sets each bead's AABB to centre +- (radius + margin) (margin in m), refreshes Bullet's pair
   /// cache and returns the bead-bead pairs (i < j) and the beads paired with the pan.

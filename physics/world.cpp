@@ -365,15 +365,26 @@ void World::updateNeighbors() {
   if (settings_.reorderInterval > 0 && diag_.listBuilds % settings_.reorderInterval == 0) reorder();
   const ParticleStore& p = particles_;
   const double halfSkin = 0.5 * settings_.skin;
-  broadphase_->update(p.position, p.radius, p.lost, halfSkin, rawPairs_, discBeads_);
-  // Exact filter: keep pairs closer than r_i + r_j + skin.
-  filteredPairs_.clear();
-  for (const auto& [i, j] : rawPairs_) {
-    const double cut = p.radius[i] + p.radius[j] + settings_.skin;
-    if ((p.position[i] - p.position[j]).squaredNorm() < cut * cut)
-      filteredPairs_.emplace_back(i, j);
+  const bool panFrame =
+      settings_.broadphaseFrame == BroadphaseFrame::Pan ||
+      (settings_.broadphaseFrame == BroadphaseFrame::Auto && p.size() >= kPanFrameBeads);
+  if (disc_ && panFrame) {
+    // A frame turning with the pan about its axis, with the lab's axes at spin angle 0.
+    const Eigen::Matrix3d tilt =
+        disc_->bodyRotation() *
+        Eigen::AngleAxisd(-disc_->spinAngle(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    broadphase_->setFrame(disc_->bodyRotation() * tilt.transpose(), disc_->spec().origin);
   }
-  neighbors_.rebuild(p.size(), filteredPairs_);
+  broadphase_->update(p.position, p.radius, p.lost, halfSkin, candidatePairs_, discBeads_);
+  // Exact filter: keep pairs closer than r_i + r_j + skin (in place: Bullet's cache holds about
+  // twice as many pairs as the list).
+  std::size_t kept = 0;
+  for (const auto& [i, j] : candidatePairs_) {
+    const double cut = p.radius[i] + p.radius[j] + settings_.skin;
+    if ((p.position[i] - p.position[j]).squaredNorm() < cut * cut) candidatePairs_[kept++] = {i, j};
+  }
+  candidatePairs_.resize(kept);
+  neighbors_.rebuild(p.size(), candidatePairs_);
   std::sort(discBeads_.begin(), discBeads_.end());
   markDiscBeads();
   positionAtBuild_ = p.position;
@@ -436,9 +447,12 @@ void World::forEachBlock(Body&& body) {
     for (int b = 0; b < blocks; ++b) body(b, 0);
     return;
   }
-  pool_->run([&](int thread) {
-    for (int b = thread; b < blocks; b += threads) body(b, thread);
-  });
+  // Threads without a block (more threads than blocks) are left out of the job.
+  pool_->run(
+      [&](int thread) {
+        for (int b = thread; b < blocks; b += threads) body(b, thread);
+      },
+      std::min(threads, blocks));
 }
 
 verlet::BeadArrays World::beadArrays() {

@@ -32,6 +32,10 @@ namespace discsim {
 
 class ThreadPool;
 
+enum class BroadphaseFrame { Auto, Lab, Pan };
+/// From this many beads on, BroadphaseFrame::Auto finds pairs in the pan's frame.
+inline constexpr std::size_t kPanFrameBeads = 10000;
+
 struct WorldSettings {
   double timeStep = 4.0e-5;                  ///< dt (unit: s)
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< (unit: m/s^2)
@@ -39,6 +43,13 @@ struct WorldSettings {
   rolling::Model rollingModel = rolling::Model::Edem;
   double broadphaseScale = 100.0;  ///< Bullet units per metre
   BroadphaseKind broadphase = BroadphaseKind::SweepAndPrune;
+  /// The frame Bullet finds pairs in. The pairs, and so the results, are the same in any frame;
+  /// the cost is not. In the pan's turning frame the beads riding with the pan barely move
+  /// between builds, so the sweep and prune swaps few edges; the beads cascading down move
+  /// faster there than in the lab. Measured (bench_disc, bench_scaling, developed flow): the lab
+  /// frame is 2-6 % faster at FD 5 % (4 306 beads), the pan frame 7 % faster at 20 000 beads.
+  /// Auto takes the pan frame from kPanFrameBeads beads on.
+  BroadphaseFrame broadphaseFrame = BroadphaseFrame::Auto;
   int threads = 1;  ///< worker threads for forces and integration (results do not depend on it)
   /// 2^forceBlockLevels spatial blocks fix each bead's force summation order (force_blocks.h);
   /// the results depend on it (in the last bits), not on `threads`. Teams larger than the block
@@ -91,8 +102,6 @@ class World {
   double time() const { return diag_.time; }
   const StepDiagnostics& diagnostics() const { return diag_; }
   const NeighborList& neighbors() const { return neighbors_; }
-  /// The last Verlet-list input from Bullet (bead pairs, before the distance filter).
-  const std::vector<std::pair<int, int>>& broadphasePairs() const { return rawPairs_; }
   /// Forces the neighbour list to be rebuilt now (e.g. after moving beads by hand).
   void invalidateNeighbors();
 
@@ -154,7 +163,7 @@ class World {
   std::unique_ptr<BulletBroadphase> broadphase_;
   std::unique_ptr<ThreadPool> pool_;
   NeighborList neighbors_;
-  std::vector<std::pair<int, int>> rawPairs_, filteredPairs_;
+  std::vector<std::pair<int, int>> candidatePairs_;  ///< Bullet's pairs, then the filtered ones
   std::vector<int> discBeads_;
   std::vector<Eigen::Vector3d> positionAtBuild_;
   std::vector<ContactHistory> wallHistory_;  ///< (N x wallSlots)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "physics/broadphase_bullet.h"
+#include "physics/disc_setup.h"
 #include "physics/neighbor_list.h"
 #include "physics/world.h"
 #include "physics_test_util.h"
@@ -124,6 +125,77 @@ TEST(Broadphase, BulletReportsEveryPairWithinTwiceTheMargin) {
   EXPECT_EQ(missing(wantedActive, got), 0u);
 }
 
+// Many new beads go into the sweep and prune at once (edges sorted per axis, one sweep for the
+// overlaps); a few at a time go one by one through Bullet's own insertion. Both must leave the
+// same pairs in the cache. Two anchor beads far apart come first, so that both broadphases are
+// made with the same bounds and quantize every box alike.
+TEST(Broadphase, BulkInsertionFindsTheSamePairsAsOneByOne) {
+  const Packing packing = densePacking(11);
+  std::vector<Eigen::Vector3d> x{Eigen::Vector3d(-0.05, -0.05, -0.05),
+                                 Eigen::Vector3d(0.12, 0.12, 0.12)};
+  std::vector<double> r{kBeadRadius, kBeadRadius};
+  for (std::size_t i = 0; i < 1000; ++i) {  // stays under the first capacity (1024 proxies)
+    x.push_back(packing.position[i]);
+    r.push_back(packing.radius[i]);
+  }
+  const double margin = 1e-3;
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> discBeads;
+
+  BulletBroadphase bulk;
+  std::vector<std::uint8_t> lost(x.size(), 0);
+  bulk.update(x, r, lost, margin, pairs, discBeads);
+  const PairSet bulkPairs(pairs.begin(), pairs.end());
+  EXPECT_EQ(bulkPairs.size(), pairs.size());  // no pair twice
+
+  BulletBroadphase oneByOne;
+  for (std::size_t n = 2;; n = std::min(n + 40, x.size())) {  // 40 new beads at a time
+    const std::vector<Eigen::Vector3d> xs(x.begin(), x.begin() + static_cast<long>(n));
+    const std::vector<double> rs(r.begin(), r.begin() + static_cast<long>(n));
+    const std::vector<std::uint8_t> ls(n, 0);
+    oneByOne.update(xs, rs, ls, margin, pairs, discBeads);
+    if (n == x.size()) break;
+  }
+  const PairSet singlePairs(pairs.begin(), pairs.end());
+  EXPECT_GT(bulkPairs.size(), 3000u);  // ~6 pairs per bead within the margins, and more boxes
+  EXPECT_EQ(singlePairs, bulkPairs);
+  EXPECT_EQ(missing(bruteForcePairs(x, r, 2.0 * margin), bulkPairs), 0u);
+
+  // And moving on from a bulk insertion is the ordinary incremental sweep: still complete.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> move(-1e-3, 1e-3);
+  for (std::size_t i = 2; i < x.size(); ++i)
+    x[i] += Eigen::Vector3d(move(rng), move(rng), move(rng));
+  bulk.update(x, r, lost, margin, pairs, discBeads);
+  EXPECT_EQ(missing(bruteForcePairs(x, r, 2.0 * margin), PairSet(pairs.begin(), pairs.end())), 0u);
+}
+
+// Bullet may look at the scene from any rigid frame: the boxes of two beads closer than
+// r_i + r_j + skin overlap whatever the axes, and the exact filter keeps the same pairs. So a run
+// whose pairs are found in the pan's turning frame follows the lab-frame run bit for bit, while
+// Bullet's cache (box overlaps, frame-dependent) holds other pairs.
+TEST(Broadphase, PairsFoundInThePanFrameGiveTheLabFrameTrajectory) {
+  auto run = [](bool panFrame) {
+    DiscCase c;
+    c.fillFraction = 0.012;  // ~1 000 beads
+    c.disc.inclination = 0.9;
+    c.world.broadphaseFrame = panFrame ? BroadphaseFrame::Pan : BroadphaseFrame::Lab;
+    auto world = makeDiscWorld(c);
+    world->advance(0.05);
+    world->disc()->setAngularSpeed(4.0);
+    world->advance(0.1);
+    return std::make_pair(stateHash(world->particles()), world->diagnostics());
+  };
+  const auto [panHash, pan] = run(true);
+  const auto [labHash, lab] = run(false);
+  EXPECT_GT(lab.contactsPP, 500);
+  EXPECT_GT(lab.listBuilds, 5);
+  EXPECT_EQ(panHash, labHash);
+  EXPECT_EQ(pan.listBuilds, lab.listBuilds);
+  EXPECT_EQ(pan.candidatePairsPerBead, lab.candidatePairsPerBead);
+  EXPECT_NE(pan.cachePairsPerBead, lab.cachePairsPerBead);
+}
+
 // The World's Verlet list: after the first step it holds every pair closer than r_i + r_j + skin
 // (so every contact), and while no bead has moved more than skin/2 since the build it still
 // holds every contact, without a rebuild: the forces see all overlapping pairs.
@@ -141,13 +213,13 @@ TEST(Broadphase, VerletListHoldsEveryContactUntilBeadsMoveHalfTheSkin) {
   const PairSet list = listPairs(w.neighbors());
   const PairSet within = bruteForcePairs(p.position, p.radius, s.skin);
   const PairSet contacts0 = bruteForcePairs(w.particles().position, w.particles().radius, 0.0);
-  std::size_t raw = w.broadphasePairs().size();
+  const double raw = w.diagnostics().cachePairsPerBead * static_cast<double>(p.position.size());
   std::printf(
       "verlet: %zu beads, %zu contacts (%.2f per bead, max overlap %.1f %% d), list %zu "
-      "pairs (%.2f per bead), Bullet raw %zu (%.2f per bead), brute force within skin %zu\n",
+      "pairs (%.2f per bead), Bullet raw %.0f (%.2f per bead), brute force within skin %zu\n",
       p.position.size(), contacts0.size(), double(contacts0.size()) / p.position.size(),
       100.0 * w.diagnostics().maxOverlapRatio, list.size(), w.diagnostics().candidatePairsPerBead,
-      raw, double(raw) / p.position.size(), within.size());
+      raw, raw / static_cast<double>(p.position.size()), within.size());
   EXPECT_EQ(w.diagnostics().listBuilds, 1);
   EXPECT_EQ(missing(within, list), 0u);
   EXPECT_EQ(list.size(), within.size());  // exact filter: nothing beyond the cut-off either
@@ -158,8 +230,8 @@ TEST(Broadphase, VerletListHoldsEveryContactUntilBeadsMoveHalfTheSkin) {
   // spheres, but not wildly more (an unscaled 0.05 m fat margin would give hundreds per bead).
   EXPECT_GT(w.diagnostics().candidatePairsPerBead, 3.0);
   EXPECT_LE(w.diagnostics().candidatePairsPerBead, 6.0);
-  EXPECT_GE(raw, list.size());
-  EXPECT_LT(double(raw) / double(list.size()), 4.0);
+  EXPECT_GE(raw, static_cast<double>(list.size()));
+  EXPECT_LT(raw / static_cast<double>(list.size()), 4.0);
 
   // Displace every bead from where the list was built by a random vector shorter than
   // 0.49 skin / 2 (including what the first step moved them), then step: no rebuild may happen
