@@ -36,8 +36,8 @@ class ThreadPool {
   int size() const { return static_cast<int>(workers_.size()) + 1; }
 
   /// Calls job(thread) once on each of the threads 0 .. participants - 1 (all by default) and
-  /// waits for them. Threads beyond that wake but neither run the job nor hold the caller, so a
-  /// team larger than the work (or a worker the OS has descheduled) costs no extra wait.
+  /// waits for them. Threads beyond that wake but neither run the job nor hold the caller, so
+  /// threads that have no work cost no wait, even while the OS has them descheduled.
   void run(const std::function<void(int)>& job, int participants = -1);
 
  private:
