@@ -17,6 +17,8 @@ namespace {
 constexpr int kDiscIndex = -1;
 /// New sweep-and-prune proxies from this many on are inserted in bulk.
 constexpr std::size_t kBulkInsertion = 64;
+/// Beads farther than this from the lab origin on any axis take no part (unit: m).
+constexpr double kReach = 1e4;
 
 /// Sweep and prune that takes many proxies at once. Bullet inserts a proxy by sorting each of
 /// its six edges down its axis, an insertion sort costing O(N) per proxy: minutes for 100 000
@@ -134,6 +136,7 @@ struct BulletBroadphase::Impl {
   // Bullet never needs their shapes, only their AABBs. A proxy's client object encodes the bead
   // index (index + 1, never a valid pointer); the pan's is its btCollisionObject.
   std::vector<btBroadphaseProxy*> beads;  ///< nullptr = not in the broadphase (retired)
+  std::vector<std::uint8_t> outOfPlay;    ///< this update: 1 = retired or out of reach
   std::unique_ptr<btCylinderShapeZ> discShape;
   std::unique_ptr<btCollisionObject> disc;
 
@@ -282,6 +285,14 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
   Impl& m = *impl_;
   const std::size_t n = position.size();
   if (m.beads.size() < n) m.beads.resize(n, nullptr);
+  // A bead thrown absurdly far in this step (a blow-up: it has left the pan and is retired at the
+  // end of the step) would stretch the bounds past what Bullet can quantise (infinite once
+  // padded). Like a retired bead, it takes no part.
+  std::vector<std::uint8_t>& out = m.outOfPlay;
+  out.assign(lost.begin(), lost.end());
+  out.resize(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!out[i] && !(position[i].cwiseAbs().maxCoeff() <= kReach)) out[i] = 1;
 
   // Bounds of everything that takes part; a broadphase that no longer holds them is re-made.
   btVector3 mn(1e300, 1e300, 1e300), mx(-1e300, -1e300, -1e300);
@@ -295,7 +306,7 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
   }
   int active = m.disc ? 1 : 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (lost[i]) continue;
+    if (out[i]) continue;
     const btVector3 c = m.pointToBullet(position[i]);
     const double h = (radius[i] + margin) * m.scale;
     mn.setMin(c - btVector3(h, h, h));
@@ -314,7 +325,7 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
     std::vector<BulkSweepAndPrune::NewProxy> fresh;
     std::vector<std::size_t> freshBead;
     for (std::size_t i = 0; i < n; ++i) {
-      if (lost[i] || m.beads[i]) continue;
+      if (out[i] || m.beads[i]) continue;
       const btVector3 centre = m.pointToBullet(position[i]);
       const double half = (radius[i] + margin) * m.scale;
       const btVector3 extent(half, half, half);
@@ -328,7 +339,7 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
     }
   }
   for (std::size_t i = 0; i < n; ++i) {
-    if (lost[i]) {  // a retired bead leaves the broadphase for good
+    if (out[i]) {  // a retired bead leaves the broadphase for good
       m.removeBead(i);
       continue;
     }
@@ -353,10 +364,10 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
     int i = m.indexOf(pairs[k].m_pProxy0), j = m.indexOf(pairs[k].m_pProxy1);
     if (i == kDiscIndex || j == kDiscIndex) {
       const int bead = i == kDiscIndex ? j : i;
-      if (!lost[bead]) discBeads.push_back(bead);
+      if (!out[static_cast<std::size_t>(bead)]) discBeads.push_back(bead);
       continue;
     }
-    if (lost[i] || lost[j]) continue;
+    if (out[static_cast<std::size_t>(i)] || out[static_cast<std::size_t>(j)]) continue;
     ++beadBead;
     if (i > j) std::swap(i, j);
     beadPairs.emplace_back(i, j);

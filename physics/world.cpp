@@ -278,10 +278,18 @@ void World::loadState(std::istream& in) {
     if (!p.position[i].allFinite() || !p.velocity[i].allFinite() ||
         !p.angularVelocity[i].allFinite() || !positionAtBuild[i].allFinite())
       throw std::runtime_error("state file corrupt (bead state not finite)");
+    // Fixed beads are not held to the pan, but a bead 1000 km away would give the broadphase
+    // bounds too large to quantise (infinite, once padded).
+    if (!(p.position[i].cwiseAbs().maxCoeff() <= 1e6))
+      throw std::runtime_error("state file corrupt (bead more than 1e6 m away)");
     if (disc_ && p.invMass[i] > 0.0 && !disc_->contains(p.position[i]))
       throw std::runtime_error("state file corrupt (bead outside the pan)");
   }
-  if (!gravity.allFinite() || !finite(spin) || !finite(omega) || !finite(maxDisplacement2))
+  // A pan turning faster than 1e4 rad/s (95 000 rpm; case files allow 200 rpm) or turned by
+  // more than 1e9 rad is no state a run writes; within these bounds the spin angle stays finite
+  // for any run length (an infinite angle would give Bullet a NaN pose for the pan).
+  if (!gravity.allFinite() || !(std::abs(spin) <= 1e9) || !(std::abs(omega) <= 1e4) ||
+      !finite(maxDisplacement2))
     throw std::runtime_error("state file corrupt (pan or gravity)");
 
   particles_ = std::move(p);
