@@ -292,7 +292,8 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
   out.assign(lost.begin(), lost.end());
   out.resize(n, 0);
   for (std::size_t i = 0; i < n; ++i)
-    if (!out[i] && !(position[i].cwiseAbs().maxCoeff() <= kReach)) out[i] = 1;
+    if (!out[i] && !(position[i].allFinite() && position[i].cwiseAbs().maxCoeff() <= kReach))
+      out[i] = 1;
 
   // Bounds of everything that takes part; a broadphase that no longer holds them is re-made.
   btVector3 mn(1e300, 1e300, 1e300), mx(-1e300, -1e300, -1e300);
