@@ -4,7 +4,9 @@
 // the study's depth-to-diameter ratio (1 m diameter at 100 000 beads). Each size runs in its own
 // child process so that its peak memory (getrusage maxrss) is its own. Memory per bead: the
 // resident size after the timed steps, and the peak (filling builds every lattice site of the
-// pan for a moment), each less the process's size before building the world, over N.
+// pan for a moment), each less the process's size before building the world, over N; and the
+// heap the world holds after the timed steps (malloc's bytes in use, heapB/bead), which the
+// resident size overstates when freed memory of the filling stays mapped.
 //
 // step1_s: the first step, which makes the broadphase and inserts every bead (start-up cost).
 // The pan speed: 10 rpm at every size (--similarity rpm), or scaled from 10 rpm at the study's
@@ -16,6 +18,7 @@
 //   bench_scaling [--beads 1000,5000,20000,100000] [--threads 1] [--settle 0.2] [--warmup 0.1]
 //                 [--measure 0.04] [--similarity froude|rpm] [--broadphase sap|dbvt]
 //                 [--frame auto|lab|pan]
+#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -46,9 +49,14 @@ long currentRssKiB() {
   return resident * (sysconf(_SC_PAGESIZE) / 1024);
 }
 
+double heapInUseBytes() {
+  const struct mallinfo2 m = mallinfo2();
+  return static_cast<double>(m.uordblks + m.hblkhd);
+}
+
 struct Result {
   double beads, diameter, rpm, firstStep, rate, usPerStep, pairsPerBead, stepsPerBuild, peakPerBead,
-      residentPerBead;
+      residentPerBead, heapPerBead;
 };
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
@@ -67,6 +75,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   c.world.broadphase = broadphase;
   c.world.broadphaseFrame = frame;
   const long before = currentRssKiB();
+  const double heapBefore = heapInUseBytes();
   auto world = discsim::makeDiscWorld(c);
   // The first step makes the broadphase and inserts every bead: a start-up cost of each run
   // (and of each restart from a checkpoint).
@@ -94,7 +103,8 @@ Result measure(long target, int threads, double settle, double warmup, double se
           d.candidatePairsPerBead,
           builds > 0 ? static_cast<double>(steps) / static_cast<double>(builds) : 0.0,
           1024.0 * static_cast<double>(maxRssKiB() - before) / n,
-          1024.0 * static_cast<double>(currentRssKiB() - before) / n};
+          1024.0 * static_cast<double>(currentRssKiB() - before) / n,
+          (heapInUseBytes() - heapBefore) / n};
 }
 
 }  // namespace
@@ -128,8 +138,9 @@ int main(int argc, char** argv) {
   app.add_option("--measure", seconds, "timed simulated time, s")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  std::printf("%8s %7s %6s %8s %11s %9s %10s %10s %10s %10s\n", "beads", "D_m", "rpm", "step1_s",
-              "Mpsteps/s", "us/step", "pairs/bead", "steps/bld", "B/bead", "peakB/bead");
+  std::printf("%8s %7s %6s %8s %11s %9s %10s %10s %10s %10s %10s\n", "beads", "D_m", "rpm",
+              "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "steps/bld", "B/bead", "peakB/bead",
+              "heapB/bead");
   std::fflush(stdout);
   double reference = 0.0;
   for (long target : sizes) {
@@ -160,10 +171,11 @@ int main(int argc, char** argv) {
     }
     if (reference == 0.0) reference = r.rate;
     std::printf(
-        "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %10.1f %10.0f %10.0f   (%.0f %% of the "
-        "first)\n",
+        "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %10.1f %10.0f %10.0f %10.0f   (%.0f %% of "
+        "the first)\n",
         r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep, r.pairsPerBead,
-        r.stepsPerBuild, r.residentPerBead, r.peakPerBead, 100.0 * r.rate / reference);
+        r.stepsPerBuild, r.residentPerBead, r.peakPerBead, r.heapPerBead,
+        100.0 * r.rate / reference);
     std::fflush(stdout);
   }
   return 0;

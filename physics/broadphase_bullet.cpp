@@ -6,10 +6,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "physics/disc_geometry.h"
+#include "physics/pair_set.h"
 
 namespace discsim {
 
@@ -20,6 +23,62 @@ constexpr std::size_t kBulkInsertion = 64;
 /// Beads farther than this from the lab origin on any axis take no part (unit: m).
 constexpr double kReach = 1e4;
 
+/// The sweep and prune's record of overlapping boxes: Bullet's pair-cache interface over a
+/// PairSet of handle ids (pair_set.h), about a third of the memory of Bullet's hashed cache.
+/// The sweep and prune only ever adds and removes pairs, and removes all pairs of a proxy it
+/// destroys; the narrowphase services of a pair cache (btBroadphasePair records, collision
+/// algorithms, filter and ghost callbacks) are not offered, and asking for them is a logic error.
+class SweepPairCache : public btOverlappingPairCache {
+ public:
+  PairSet pairs;  ///< by m_uniqueId, which the sweep and prune sets to the handle's index
+
+  btBroadphasePair* addOverlappingPair(btBroadphaseProxy* a, btBroadphaseProxy* b) override {
+    if (needsBroadphaseCollision(a, b)) pairs.insert(id(a), id(b));
+    return nullptr;  // the sweep and prune ignores it
+  }
+  void* removeOverlappingPair(btBroadphaseProxy* a, btBroadphaseProxy* b, btDispatcher*) override {
+    pairs.erase(id(a), id(b));
+    return nullptr;
+  }
+  void removeOverlappingPairsContainingProxy(btBroadphaseProxy* a, btDispatcher*) override {
+    pairs.eraseAllWith(id(a));
+  }
+  void cleanProxyFromPairs(btBroadphaseProxy*, btDispatcher*) override {}  // nothing per pair
+  void cleanOverlappingPair(btBroadphasePair&, btDispatcher*) override {}
+  int getNumOverlappingPairs() const override { return static_cast<int>(pairs.size()); }
+  bool needsBroadphaseCollision(btBroadphaseProxy* a, btBroadphaseProxy* b) const override {
+    return (a->m_collisionFilterGroup & b->m_collisionFilterMask) != 0 &&
+           (b->m_collisionFilterGroup & a->m_collisionFilterMask) != 0;
+  }
+  bool hasDeferredRemoval() override { return false; }
+  void sortOverlappingPairs(btDispatcher*) override {}
+
+  btBroadphasePair* getOverlappingPairArrayPtr() override { unsupported("pair records"); }
+  const btBroadphasePair* getOverlappingPairArrayPtr() const override {
+    unsupported("pair records");
+  }
+  btBroadphasePairArray& getOverlappingPairArray() override { unsupported("pair records"); }
+  btOverlapFilterCallback* getOverlapFilterCallback() override { return nullptr; }
+  void setOverlapFilterCallback(btOverlapFilterCallback*) override { unsupported("filters"); }
+  void processAllOverlappingPairs(btOverlapCallback*, btDispatcher*) override {
+    unsupported("pair callbacks");
+  }
+  btBroadphasePair* findPair(btBroadphaseProxy*, btBroadphaseProxy*) override {
+    unsupported("pair records");
+  }
+  void setInternalGhostPairCallback(btOverlappingPairCallback*) override {
+    unsupported("ghost objects");
+  }
+
+ private:
+  static std::uint32_t id(const btBroadphaseProxy* p) {
+    return static_cast<std::uint32_t>(p->m_uniqueId);
+  }
+  [[noreturn]] static void unsupported(const char* what) {
+    throw std::logic_error(std::string("sweep pair cache: no ") + what);
+  }
+};
+
 /// Sweep and prune that takes many proxies at once. Bullet inserts a proxy by sorting each of
 /// its six edges down its axis, an insertion sort costing O(N) per proxy: minutes for 100 000
 /// beads, at the first build and whenever the broadphase is made again. addBulk appends all the
@@ -29,6 +88,9 @@ constexpr double kReach = 1e4;
 class BulkSweepAndPrune : public bt32BitAxisSweep3 {
  public:
   using bt32BitAxisSweep3::bt32BitAxisSweep3;
+
+  /// The proxy of a handle id (a pair's id in SweepPairCache).
+  btBroadphaseProxy* proxyOf(std::uint32_t id) const { return getHandle(id); }
 
   struct NewProxy {
     btVector3 min, max;
@@ -128,6 +190,7 @@ struct BulletBroadphase::Impl {
   btCollisionDispatcher dispatcher{&configuration};
   // Created at the first update: the sweep-and-prune broadphase needs the world's bounds and a
   // handle capacity; both are re-made (and every proxy re-created) when outgrown.
+  std::unique_ptr<SweepPairCache> sweepPairs;  ///< the sweep and prune's pairs (dbvt: Bullet's)
   std::unique_ptr<btBroadphaseInterface> broadphase;
   std::unique_ptr<btCollisionWorld> world;  ///< holds the pan, the kinematic body
   btVector3 boundsMin{0, 0, 0}, boundsMax{0, 0, 0};
@@ -179,12 +242,16 @@ struct BulletBroadphase::Impl {
   void clearWorld() {
     if (!world) return;
     // Destroying a proxy scans the whole pair cache for its pairs, so destroying N of them costs
-    // N times the cache (minutes at 100 000 beads). The cache is emptied first, pair by pair
-    // from the back, each removal a hash lookup.
-    btOverlappingPairCache* cache = broadphase->getOverlappingPairCache();
-    for (int k = cache->getNumOverlappingPairs() - 1; k >= 0; --k) {
-      const btBroadphasePair& pair = cache->getOverlappingPairArray()[k];
-      cache->removeOverlappingPair(pair.m_pProxy0, pair.m_pProxy1, &dispatcher);
+    // N times the cache (minutes at 100 000 beads). The cache is emptied first (Bullet's pair by
+    // pair from the back, each removal a hash lookup).
+    if (sweepPairs) {
+      sweepPairs->pairs.clear();
+    } else {
+      btOverlappingPairCache* cache = broadphase->getOverlappingPairCache();
+      for (int k = cache->getNumOverlappingPairs() - 1; k >= 0; --k) {
+        const btBroadphasePair& pair = cache->getOverlappingPairArray()[k];
+        cache->removeOverlappingPair(pair.m_pProxy0, pair.m_pProxy1, &dispatcher);
+      }
     }
     if (disc) world->removeCollisionObject(disc.get());
     if (kind == BroadphaseKind::DynamicTree)
@@ -195,6 +262,7 @@ struct BulletBroadphase::Impl {
       std::fill(beads.begin(), beads.end(), nullptr);
     world.reset();
     broadphase.reset();
+    sweepPairs.reset();
   }
   bool insideBounds(const btVector3& mn, const btVector3& mx) const {
     for (int a = 0; a < 3; ++a)
@@ -211,13 +279,15 @@ struct BulletBroadphase::Impl {
     // Handles are preallocated (about 130 bytes each, plus 48 bytes of edges): room for an
     // eighth more objects than now, beyond that the broadphase is made again.
     capacity = std::max(count + count / 8 + 16, 1024);
-    if (kind == BroadphaseKind::SweepAndPrune)
+    if (kind == BroadphaseKind::SweepAndPrune) {
       // No ray-cast accelerator: by default the sweep and prune keeps a second broadphase (a
       // dynamic AABB tree) in step with every proxy for ray tests, which nothing here makes.
-      broadphase = std::make_unique<BulkSweepAndPrune>(boundsMin, boundsMax, capacity, nullptr,
-                                                       /*disableRaycastAccelerator=*/true);
-    else
+      sweepPairs = std::make_unique<SweepPairCache>();
+      broadphase = std::make_unique<BulkSweepAndPrune>(
+          boundsMin, boundsMax, capacity, sweepPairs.get(), /*disableRaycastAccelerator=*/true);
+    } else {
       broadphase = std::make_unique<btDbvtBroadphase>();
+    }
     world = std::make_unique<btCollisionWorld>(&dispatcher, broadphase.get(), &configuration);
     if (disc) world->addCollisionObject(disc.get());
   }
@@ -358,20 +428,26 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
 
   beadPairs.clear();
   discBeads.clear();
-  btOverlappingPairCache* cache = bp->getOverlappingPairCache();
-  const btBroadphasePairArray& pairs = cache->getOverlappingPairArray();
   std::size_t beadBead = 0;
-  for (int k = 0; k < pairs.size(); ++k) {
-    int i = m.indexOf(pairs[k].m_pProxy0), j = m.indexOf(pairs[k].m_pProxy1);
+  auto take = [&](const btBroadphaseProxy* a, const btBroadphaseProxy* b) {
+    int i = m.indexOf(a), j = m.indexOf(b);
     if (i == kDiscIndex || j == kDiscIndex) {
       const int bead = i == kDiscIndex ? j : i;
       if (!out[static_cast<std::size_t>(bead)]) discBeads.push_back(bead);
-      continue;
+      return;
     }
-    if (out[static_cast<std::size_t>(i)] || out[static_cast<std::size_t>(j)]) continue;
+    if (out[static_cast<std::size_t>(i)] || out[static_cast<std::size_t>(j)]) return;
     ++beadBead;
     if (i > j) std::swap(i, j);
     beadPairs.emplace_back(i, j);
+  };
+  if (m.sweepPairs) {
+    const auto* sap = static_cast<const BulkSweepAndPrune*>(bp);
+    m.sweepPairs->pairs.forEach(
+        [&](std::uint32_t a, std::uint32_t b) { take(sap->proxyOf(a), sap->proxyOf(b)); });
+  } else {
+    const btBroadphasePairArray& pairs = bp->getOverlappingPairCache()->getOverlappingPairArray();
+    for (int k = 0; k < pairs.size(); ++k) take(pairs[k].m_pProxy0, pairs[k].m_pProxy1);
   }
   ++stats_.updates;
   stats_.cachePairs = beadBead;

@@ -704,26 +704,36 @@ void World::computeForces() {
         touchPair.resize(static_cast<std::size_t>(pairEnd - pairBegin) + 1);
         touchRow.resize(touchPair.size());
         constexpr int kPrefetch = 8;
+        // Raw pointers, so that the loop keeps them in registers (the stores to the touch lists
+        // could otherwise alias the list's own ints).
+        const double* __restrict x = reinterpret_cast<const double*>(p.position.data());
+        const double* __restrict radius = p.radius.data();
+        const int* __restrict partner = neighbors_.partner.data();
+        const std::uint8_t* __restrict wasTouching = neighbors_.touching.data();
+        int* __restrict outPair = touchPair.data();
+        int* __restrict outRow = touchRow.data();
         std::size_t touching = 0;
         for (std::size_t i = rowBegin; i < rowEnd; ++i) {
           const int rowStop = neighbors_.rowStart[i + 1];
-          const Eigen::Vector3d xi = p.position[i];
-          const double ri = p.radius[i];
+          const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+          const double ri = radius[i];
           for (int k = neighbors_.rowStart[i]; k < rowStop; ++k) {
             if (k + kPrefetch < pairEnd) {
-              const std::size_t ahead = static_cast<std::size_t>(neighbors_.partner[k + kPrefetch]);
-              __builtin_prefetch(p.position.data() + ahead);
-              __builtin_prefetch(p.radius.data() + ahead);
+              const std::size_t ahead = static_cast<std::size_t>(partner[k + kPrefetch]);
+              __builtin_prefetch(x + 3 * ahead);
+              __builtin_prefetch(radius + ahead);
             }
-            const std::size_t j = static_cast<std::size_t>(neighbors_.partner[k]);
-            const double sumRadii = ri + p.radius[j];
-            const bool apart = (xi - p.position[j]).squaredNorm() >= sumRadii * sumRadii;
-            touchPair[touching] = k;
-            touchRow[touching] = static_cast<int>(i);
+            const std::size_t j = static_cast<std::size_t>(partner[k]);
+            const double sumRadii = ri + radius[j];
+            const double ddx = xi - x[3 * j], ddy = yi - x[3 * j + 1], ddz = zi - x[3 * j + 2];
+            // The same sum as Eigen's squaredNorm: (x^2 + y^2) + z^2.
+            const bool apart = ddx * ddx + ddy * ddy + ddz * ddz >= sumRadii * sumRadii;
+            outPair[touching] = k;
+            outRow[touching] = static_cast<int>(i);
             touching += apart ? 0 : 1;
-            if (apart && neighbors_.touching[k]) {  // a contact ended
-              neighbors_.history[k] = ContactHistory{};
-              neighbors_.touching[k] = 0;
+            if (apart && wasTouching[k]) {  // a contact ended
+              neighbors_.history[static_cast<std::size_t>(k)] = ContactHistory{};
+              neighbors_.touching[static_cast<std::size_t>(k)] = 0;
             }
           }
         }
