@@ -29,7 +29,8 @@ void NeighborList::rebuild(std::size_t n, const std::vector<std::pair<int, int>>
   scratchPartner_.resize(write);
 
   // Merge old rows into the new ones to carry history.
-  scratchHistory_.assign(write, ContactHistory{});
+  scratchHistory_.withRollingTorque = history.withRollingTorque;
+  scratchHistory_.assign(static_cast<std::size_t>(write));
   scratchTouching_.assign(write, 0);
   const std::size_t oldRows = rowStart.empty() ? 0 : rowStart.size() - 1;
   for (std::size_t i = 0; i < n && i < oldRows; ++i) {
@@ -38,18 +39,18 @@ void NeighborList::rebuild(std::size_t n, const std::vector<std::pair<int, int>>
     for (int b = scratchStart_[i]; b < scratchStart_[i + 1] && a < aEnd; ++b) {
       while (a < aEnd && partner[a] < scratchPartner_[b]) ++a;
       if (a < aEnd && partner[a] == scratchPartner_[b]) {
-        scratchHistory_[b] = history[a];
+        scratchHistory_.set(static_cast<std::size_t>(b), history.get(static_cast<std::size_t>(a)));
         scratchTouching_[b] = touching[a];
       }
     }
   }
   rowStart.swap(scratchStart_);
   partner.swap(scratchPartner_);
-  history.swap(scratchHistory_);
+  std::swap(history, scratchHistory_);
   touching.swap(scratchTouching_);
-  // The old list's histories (48 bytes a pair) are not kept between rebuilds: a fresh array each
-  // time costs a few page faults per rebuild and saves ~150 bytes per bead.
-  std::vector<ContactHistory>().swap(scratchHistory_);
+  // The old list's histories (24 or 48 bytes a pair) are not kept between rebuilds: a fresh
+  // array each time costs a few page faults per rebuild and saves ~75-150 bytes per bead.
+  scratchHistory_ = ContactHistories{};
 }
 
 void NeighborList::permute(const std::vector<int>& newOfOld) {
@@ -65,7 +66,8 @@ void NeighborList::permute(const std::vector<int>& newOfOld) {
   for (std::size_t i = 0; i < n; ++i) scratchStart_[i + 1] += scratchStart_[i];
   const std::size_t pairs = partner.size();
   scratchPartner_.resize(pairs);
-  scratchHistory_.resize(pairs);
+  scratchHistory_.withRollingTorque = history.withRollingTorque;
+  scratchHistory_.assign(pairs);
   scratchTouching_.resize(pairs);
   std::vector<int> fill(scratchStart_.begin(), scratchStart_.end() - 1);
   for (std::size_t i = 0; i < rows; ++i)
@@ -73,12 +75,12 @@ void NeighborList::permute(const std::vector<int>& newOfOld) {
       const int a = newOfOld[i], b = newOfOld[static_cast<std::size_t>(partner[k])];
       const int slot = fill[static_cast<std::size_t>(std::min(a, b))]++;
       scratchPartner_[slot] = std::max(a, b);
-      ContactHistory h = history[k];
+      ContactHistory h = history.get(static_cast<std::size_t>(k));
       if (a > b) {
         h.shear = -h.shear;
         h.rollingTorque = -h.rollingTorque;
       }
-      scratchHistory_[slot] = h;
+      scratchHistory_.set(static_cast<std::size_t>(slot), h);
       scratchTouching_[slot] = touching[k];
     }
   // Rows are short: an insertion sort by partner, moving history and flag along.
@@ -86,14 +88,17 @@ void NeighborList::permute(const std::vector<int>& newOfOld) {
     for (int k = scratchStart_[i] + 1; k < scratchStart_[i + 1]; ++k)
       for (int m = k; m > scratchStart_[i] && scratchPartner_[m - 1] > scratchPartner_[m]; --m) {
         std::swap(scratchPartner_[m - 1], scratchPartner_[m]);
-        std::swap(scratchHistory_[m - 1], scratchHistory_[m]);
+        const ContactHistory moved = scratchHistory_.get(static_cast<std::size_t>(m - 1));
+        scratchHistory_.set(static_cast<std::size_t>(m - 1),
+                            scratchHistory_.get(static_cast<std::size_t>(m)));
+        scratchHistory_.set(static_cast<std::size_t>(m), moved);
         std::swap(scratchTouching_[m - 1], scratchTouching_[m]);
       }
   rowStart.swap(scratchStart_);
   partner.swap(scratchPartner_);
-  history.swap(scratchHistory_);
+  std::swap(history, scratchHistory_);
   touching.swap(scratchTouching_);
-  std::vector<ContactHistory>().swap(scratchHistory_);
+  scratchHistory_ = ContactHistories{};
 }
 
 }  // namespace discsim

@@ -11,15 +11,15 @@
 #include <utility>
 #include <vector>
 
-#include "contact_model/contact_law.h"
+#include "physics/contact_histories.h"
 
 namespace discsim {
 
 struct NeighborList {
-  std::vector<int> rowStart;            ///< CSR offsets                 (N+1)
-  std::vector<int> partner;             ///< j of each pair, j > i       (P)
-  std::vector<ContactHistory> history;  ///< per pair                    (P)
-  std::vector<std::uint8_t> touching;   ///< in contact at the last step (P)
+  std::vector<int> rowStart;           ///< CSR offsets                 (N+1)
+  std::vector<int> partner;            ///< j of each pair, j > i       (P)
+  ContactHistories history;            ///< per pair                    (P)
+  std::vector<std::uint8_t> touching;  ///< in contact at the last step (P)
 
   std::size_t pairCount() const { return partner.size(); }
 
@@ -33,7 +33,7 @@ struct NeighborList {
 
  private:
   std::vector<int> scratchStart_, scratchPartner_;
-  std::vector<ContactHistory> scratchHistory_;
+  ContactHistories scratchHistory_;
   std::vector<std::uint8_t> scratchTouching_;
 };
 

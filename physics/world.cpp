@@ -36,6 +36,9 @@ World::World(const MaterialSet& materials, const WorldSettings& settings)
   if (settings_.forceBlockLevels < 0 || settings_.forceBlockLevels > 7)
     throw std::invalid_argument("force block levels must be in [0, 7]");
   if (settings_.reorderInterval < 0) throw std::invalid_argument("reorder interval must be >= 0");
+  // Only epsd2's rolling spring is contact state; edem and cdt keep the tangential spring alone.
+  neighbors_.history.withRollingTorque = settings_.rollingModel == rolling::Model::Epsd2;
+  wallHistory_.withRollingTorque = neighbors_.history.withRollingTorque;
   pp_ = makePairParams(materials_.particle, materials_.particle, materials_.particleParticle);
   pw_ = makePairParams(materials_.particle, materials_.wall, materials_.particleWall);
   switch (settings_.rollingModel) {
@@ -159,11 +162,11 @@ void World::saveState(std::ostream& out) const {
   writeVector(out, p.id);
   writeVector(out, neighbors_.rowStart);
   writeVector(out, neighbors_.partner);
-  writeVector(out, neighbors_.history);
+  writeVector(out, neighbors_.history.records());
   writeVector(out, neighbors_.touching);
   writeVector(out, discBeads_);
   writeVector(out, positionAtBuild_);
-  writeVector(out, wallHistory_);
+  writeVector(out, wallHistory_.records());
   writeVector(out, wallTouching_);
   writeRaw(out, maxDisplacement2_);
   writeRaw(out, settings_.gravity);
@@ -204,7 +207,8 @@ void World::loadState(std::istream& in) {
   NeighborList list;
   readVector(in, list.rowStart);
   readVector(in, list.partner);
-  readVector(in, list.history, list.partner.size(), "neighbour list");
+  std::vector<ContactHistory> listHistory;
+  readVector(in, listHistory, list.partner.size(), "neighbour list");
   readVector(in, list.touching, list.partner.size(), "neighbour list");
   std::vector<int> discBeads;
   readVector(in, discBeads);
@@ -295,11 +299,11 @@ void World::loadState(std::istream& in) {
   particles_ = std::move(p);
   neighbors_.rowStart = std::move(list.rowStart);
   neighbors_.partner = std::move(list.partner);
-  neighbors_.history = std::move(list.history);
+  neighbors_.history.setRecords(listHistory);
   neighbors_.touching = std::move(list.touching);
   discBeads_ = std::move(discBeads);
   positionAtBuild_ = std::move(positionAtBuild);
-  wallHistory_ = std::move(wallHistory);
+  wallHistory_.setRecords(wallHistory);
   wallTouching_ = std::move(wallTouching);
   blocks_.build(particles_.size(), neighbors_, settings_.forceBlockLevels);
   maxDisplacement2_ = maxDisplacement2;
@@ -334,7 +338,7 @@ void World::prepare() {
                                   " (reduce dt or force it)");
   }
   const std::size_t n = particles_.size();
-  wallHistory_.assign(n * wallSlots(), ContactHistory{});
+  wallHistory_.assign(n * wallSlots());
   wallTouching_.assign(n * wallSlots(), 0);
   neighborsStale_ = true;
   prepared_ = true;
@@ -353,15 +357,17 @@ void World::reorder() {
   neighbors_.permute(newOfOld);
   broadphase_->permute(newOfOld);
   const std::size_t slots = wallSlots();
-  std::vector<ContactHistory> wallHistory(wallHistory_.size());
+  ContactHistories wallHistory;
+  wallHistory.withRollingTorque = wallHistory_.withRollingTorque;
+  wallHistory.assign(wallHistory_.size());
   std::vector<std::uint8_t> wallTouching(wallTouching_.size());
   for (std::size_t k = 0; k < n; ++k)
     for (std::size_t s = 0; s < slots; ++s) {
       const std::size_t from = static_cast<std::size_t>(oldOfNew[k]) * slots + s;
-      wallHistory[k * slots + s] = wallHistory_[from];
+      wallHistory.set(k * slots + s, wallHistory_.get(from));
       wallTouching[k * slots + s] = wallTouching_[from];
     }
-  wallHistory_.swap(wallHistory);
+  std::swap(wallHistory_, wallHistory);
   wallTouching_.swap(wallTouching);
   ++diag_.reorders;
 }
@@ -557,7 +563,7 @@ void World::integrateSecondHalf() {
       p.lost[i] = 1;
       p.fix(i);
       for (std::size_t s = 0; s < wallSlots(); ++s) {
-        wallHistory_[i * wallSlots() + s] = ContactHistory{};
+        wallHistory_.reset(i * wallSlots() + s);
         wallTouching_[i * wallSlots() + s] = 0;
       }
       neighborsStale_ = true;
@@ -641,10 +647,11 @@ void World::computeForces() {
       for (int l = 0; l < b.count; ++l) {
         const int k = pairOf[l];
         const std::size_t i = beadI[l], j = beadJ[l];
-        ContactHistory& h = neighbors_.history[static_cast<std::size_t>(k)];
-        h.shear = Eigen::Vector3d(b.sx[l], b.sy[l], b.sz[l]);
+        Eigen::Vector3d& shear = neighbors_.history.shear[static_cast<std::size_t>(k)];
+        shear = Eigen::Vector3d(b.sx[l], b.sy[l], b.sz[l]);
         if constexpr (kRolling == rolling::Model::Epsd2)
-          h.rollingTorque = Eigen::Vector3d(b.qx[l], b.qy[l], b.qz[l]);
+          neighbors_.history.rollingTorque[static_cast<std::size_t>(k)] =
+              Eigen::Vector3d(b.qx[l], b.qy[l], b.qz[l]);
         neighbors_.touching[static_cast<std::size_t>(k)] = 1;
         const Eigen::Vector3d force(b.fx[l], b.fy[l], b.fz[l]);
         const Eigen::Vector3d torqueI(b.tix[l], b.tiy[l], b.tiz[l]);
@@ -678,7 +685,7 @@ void World::computeForces() {
           const double radius = b.effectiveRadius[l];
           const hertz::NormalResult hn = hertz::normal(pp_.effectiveYoungs, radius, overlap);
           const double st = mindlin::stiffness(pp_.effectiveShear, radius, overlap);
-          tally.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * h.shear.squaredNorm();
+          tally.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * shear.squaredNorm();
         }
       }
       b.count = 0;
@@ -732,7 +739,7 @@ void World::computeForces() {
             outRow[touching] = static_cast<int>(i);
             touching += apart ? 0 : 1;
             if (apart && wasTouching[k]) {  // a contact ended
-              neighbors_.history[static_cast<std::size_t>(k)] = ContactHistory{};
+              neighbors_.history.reset(static_cast<std::size_t>(k));
               neighbors_.touching[static_cast<std::size_t>(k)] = 0;
             }
           }
@@ -745,7 +752,7 @@ void World::computeForces() {
           const double invMassSum = p.invMass[i] + p.invMass[j];
           if (invMassSum == 0.0) {
             if (neighbors_.touching[k]) {
-              neighbors_.history[k] = ContactHistory{};
+              neighbors_.history.reset(static_cast<std::size_t>(k));
               neighbors_.touching[k] = 0;
             }
             continue;
@@ -778,14 +785,16 @@ void World::computeForces() {
           b.wjx[l] = wj.x();
           b.wjy[l] = wj.y();
           b.wjz[l] = wj.z();
-          const ContactHistory& h = neighbors_.history[k];
-          b.sx[l] = h.shear.x();
-          b.sy[l] = h.shear.y();
-          b.sz[l] = h.shear.z();
+          const Eigen::Vector3d& shear = neighbors_.history.shear[static_cast<std::size_t>(k)];
+          b.sx[l] = shear.x();
+          b.sy[l] = shear.y();
+          b.sz[l] = shear.z();
           if constexpr (kRolling == rolling::Model::Epsd2) {
-            b.qx[l] = h.rollingTorque.x();
-            b.qy[l] = h.rollingTorque.y();
-            b.qz[l] = h.rollingTorque.z();
+            const Eigen::Vector3d& q =
+                neighbors_.history.rollingTorque[static_cast<std::size_t>(k)];
+            b.qx[l] = q.x();
+            b.qy[l] = q.y();
+            b.qz[l] = q.z();
           }
           if (b.count == PairBatch::kLanes) flush();
         }
@@ -808,10 +817,10 @@ void World::computeForces() {
       evaluateWallBatch(pw_, dt, kRolling, b);
       for (int l = 0; l < b.count; ++l) {
         const std::size_t i = wallBead[l], slot = wallSlot[l];
-        ContactHistory& h = wallHistory_[slot];
-        h.shear = Eigen::Vector3d(b.sx[l], b.sy[l], b.sz[l]);
+        Eigen::Vector3d& shear = wallHistory_.shear[slot];
+        shear = Eigen::Vector3d(b.sx[l], b.sy[l], b.sz[l]);
         if constexpr (kRolling == rolling::Model::Epsd2)
-          h.rollingTorque = Eigen::Vector3d(b.qx[l], b.qy[l], b.qz[l]);
+          wallHistory_.rollingTorque[slot] = Eigen::Vector3d(b.qx[l], b.qy[l], b.qz[l]);
         wallTouching_[slot] = 1;
         p.force[i] += Eigen::Vector3d(b.fx[l], b.fy[l], b.fz[l]);
         p.torque[i] += Eigen::Vector3d(b.tix[l], b.tiy[l], b.tiz[l]);
@@ -824,7 +833,7 @@ void World::computeForces() {
           const double radius = b.effectiveRadius[l];
           const hertz::NormalResult hn = hertz::normal(pw_.effectiveYoungs, radius, overlap);
           const double st = mindlin::stiffness(pw_.effectiveShear, radius, overlap);
-          tally.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * h.shear.squaredNorm();
+          tally.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * shear.squaredNorm();
         }
       }
       b.count = 0;
@@ -873,19 +882,22 @@ void World::computeForces() {
           b.wjy[l] = omega.y();
           b.wjz[l] = omega.z();
           b.invInertiaSum[l] = p.invInertia[i];
-          const ContactHistory& h = wallHistory_[slot];
-          b.sx[l] = h.shear.x();
-          b.sy[l] = h.shear.y();
-          b.sz[l] = h.shear.z();
-          b.qx[l] = h.rollingTorque.x();
-          b.qy[l] = h.rollingTorque.y();
-          b.qz[l] = h.rollingTorque.z();
+          const Eigen::Vector3d& shear = wallHistory_.shear[slot];
+          b.sx[l] = shear.x();
+          b.sy[l] = shear.y();
+          b.sz[l] = shear.z();
+          if constexpr (kRolling == rolling::Model::Epsd2) {
+            const Eigen::Vector3d& q = wallHistory_.rollingTorque[slot];
+            b.qx[l] = q.x();
+            b.qy[l] = q.y();
+            b.qz[l] = q.z();
+          }
           if (b.count == PairBatch::kLanes) flushWalls();
         }
         for (int f = 0; f < kDiscFeatureCount; ++f) {
           const std::size_t slot = i * slots + static_cast<std::size_t>(f);
           if (!inContact[f] && wallTouching_[slot]) {
-            wallHistory_[slot] = ContactHistory{};
+            wallHistory_.reset(slot);
             wallTouching_[slot] = 0;
           }
         }
@@ -902,15 +914,17 @@ void World::computeForces() {
           const double overlap = p.radius[i] - dist;
           if (overlap <= 0.0) {
             if (wallTouching_[slot]) {
-              wallHistory_[slot] = ContactHistory{};
+              wallHistory_.reset(slot);
               wallTouching_[slot] = 0;
             }
             continue;
           }
           const WallContact c{static_cast<int>(w), plane.normal, overlap, p.radius[i],
                               p.position[i] - (p.radius[i] - 0.5 * overlap) * plane.normal};
-          wallContact<kRolling>(i, c, params, plane.velocity, Eigen::Vector3d::Zero(),
-                                wallHistory_[slot], tally);
+          ContactHistory history = wallHistory_.get(slot);
+          wallContact<kRolling>(i, c, params, plane.velocity, Eigen::Vector3d::Zero(), history,
+                                tally);
+          wallHistory_.set(slot, history);
           wallTouching_[slot] = 1;
         }
       }

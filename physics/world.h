@@ -166,11 +166,11 @@ class World {
   std::vector<std::pair<int, int>> candidatePairs_;  ///< Bullet's pairs, then the filtered ones
   std::vector<int> discBeads_;
   std::vector<Eigen::Vector3d> positionAtBuild_;
-  std::vector<ContactHistory> wallHistory_;  ///< (N x wallSlots)
-  std::vector<std::uint8_t> wallTouching_;   ///< (N x wallSlots)
-  ForceBlocks blocks_;                       ///< force-order blocks of the current list
-  std::vector<CrossForce> crossForce_;       ///< (cross pairs) this step's shares for j
-  std::vector<ForceTally> tallies_;          ///< (threads)
+  ContactHistories wallHistory_;            ///< (N x wallSlots)
+  std::vector<std::uint8_t> wallTouching_;  ///< (N x wallSlots)
+  ForceBlocks blocks_;                      ///< force-order blocks of the current list
+  std::vector<CrossForce> crossForce_;      ///< (cross pairs) this step's shares for j
+  std::vector<ForceTally> tallies_;         ///< (threads)
   /// A thread's scratch for the contact loops, on cache lines of its own.
   struct alignas(64) ThreadScratch {
     PairBatch batch;

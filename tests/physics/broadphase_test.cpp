@@ -276,6 +276,7 @@ TEST(Broadphase, VerletListHoldsEveryContactUntilBeadsMoveHalfTheSkin) {
 // new pairs from zero, drops vanished ones and writes sorted, duplicate-free CSR rows.
 TEST(NeighborList, RebuildCarriesHistoryOfSurvivingPairsOnly) {
   NeighborList list;
+  list.history.withRollingTorque = true;  // epsd2's: both springs are carried
   list.rebuild(5, {{0, 1}, {0, 3}, {1, 2}, {2, 4}, {3, 4}});
   ASSERT_EQ(list.pairCount(), 5u);
   auto find = [&](int i, int j) -> int {
@@ -287,8 +288,8 @@ TEST(NeighborList, RebuildCarriesHistoryOfSurvivingPairsOnly) {
   for (int i = 0; i < 5; ++i)
     for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
       const int j = list.partner[k];
-      list.history[k].shear = Eigen::Vector3d(i, j, 1.0);
-      list.history[k].rollingTorque = Eigen::Vector3d(-i, -j, 2.0);
+      list.history.shear[k] = Eigen::Vector3d(i, j, 1.0);
+      list.history.rollingTorque[k] = Eigen::Vector3d(-i, -j, 2.0);
       list.touching[k] = 1;
     }
   // New list: (0,3), (1,2), (3,4) survive; (0,1), (2,4) vanish; (0,2), (1,4), (5,6) are new (the
@@ -308,15 +309,15 @@ TEST(NeighborList, RebuildCarriesHistoryOfSurvivingPairsOnly) {
   for (auto [i, j] : {std::pair{0, 3}, {1, 2}, {3, 4}}) {
     const int k = find(i, j);
     ASSERT_GE(k, 0) << i << "," << j;
-    EXPECT_EQ(list.history[k].shear, Eigen::Vector3d(i, j, 1.0)) << i << "," << j;
-    EXPECT_EQ(list.history[k].rollingTorque, Eigen::Vector3d(-i, -j, 2.0)) << i << "," << j;
+    EXPECT_EQ(list.history.shear[k], Eigen::Vector3d(i, j, 1.0)) << i << "," << j;
+    EXPECT_EQ(list.history.rollingTorque[k], Eigen::Vector3d(-i, -j, 2.0)) << i << "," << j;
     EXPECT_EQ(list.touching[k], 1) << i << "," << j;
   }
   for (auto [i, j] : {std::pair{0, 2}, {1, 4}, {5, 6}}) {
     const int k = find(i, j);
     ASSERT_GE(k, 0) << i << "," << j;
-    EXPECT_EQ(list.history[k].shear, Eigen::Vector3d::Zero()) << i << "," << j;
-    EXPECT_EQ(list.history[k].rollingTorque, Eigen::Vector3d::Zero()) << i << "," << j;
+    EXPECT_EQ(list.history.shear[k], Eigen::Vector3d::Zero()) << i << "," << j;
+    EXPECT_EQ(list.history.rollingTorque[k], Eigen::Vector3d::Zero()) << i << "," << j;
     EXPECT_EQ(list.touching[k], 0) << i << "," << j;
   }
   EXPECT_EQ(find(0, 1), -1);
@@ -325,8 +326,28 @@ TEST(NeighborList, RebuildCarriesHistoryOfSurvivingPairsOnly) {
   // A pair that vanishes and comes back later starts fresh.
   list.rebuild(7, {{0, 3}});
   list.rebuild(7, {{0, 3}, {3, 4}});
-  EXPECT_EQ(list.history[find(0, 3)].shear, Eigen::Vector3d(0, 3, 1.0));
-  EXPECT_EQ(list.history[find(3, 4)].shear, Eigen::Vector3d::Zero());
+  EXPECT_EQ(list.history.shear[find(0, 3)], Eigen::Vector3d(0, 3, 1.0));
+  EXPECT_EQ(list.history.shear[find(3, 4)], Eigen::Vector3d::Zero());
+}
+
+// With edem and cdt the list keeps no rolling torques (24 bytes a pair): the tangential spring
+// alone is carried through a rebuild and a renumbering.
+TEST(NeighborList, WithoutRollingTorquesCarriesTheShearAlone) {
+  NeighborList list;
+  list.rebuild(4, {{0, 1}, {1, 2}, {2, 3}});
+  ASSERT_EQ(list.history.shear.size(), 3u);
+  EXPECT_TRUE(list.history.rollingTorque.empty());
+  list.history.shear[1] = Eigen::Vector3d(1, 2, 3);  // pair (1, 2)
+  list.rebuild(4, {{1, 2}, {0, 3}});
+  EXPECT_TRUE(list.history.rollingTorque.empty());
+  ASSERT_EQ(list.partner[1], 2);  // rows: 0 -> 3, 1 -> 2
+  EXPECT_EQ(list.history.shear[1], Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(list.history.get(1).rollingTorque, Eigen::Vector3d::Zero());
+  list.permute({3, 2, 1, 0});  // (1, 2) becomes (2, 1): stored as (1, 2), spring negated
+  EXPECT_TRUE(list.history.rollingTorque.empty());
+  ASSERT_EQ(list.partner[list.rowStart[1]], 2);
+  EXPECT_EQ(list.history.shear[static_cast<std::size_t>(list.rowStart[1])],
+            Eigen::Vector3d(-1, -2, -3));
 }
 
 }  // namespace

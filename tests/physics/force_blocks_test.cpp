@@ -130,15 +130,16 @@ TEST(NeighborListPermute, KeepsEveryPairAndFlipsTheHistoryOfReversedPairs) {
   const std::size_t n = 200;
   const std::vector<Eigen::Vector3d> x = randomCloud(n, 7);
   NeighborList list;
+  list.history.withRollingTorque = true;
   list.rebuild(n, closePairs(x, 0.1));
   ASSERT_GT(list.pairCount(), 100u);
   std::map<std::pair<int, int>, Eigen::Vector3d> shear;
   for (std::size_t i = 0; i < n; ++i)
     for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
-      list.history[k].shear = Eigen::Vector3d(static_cast<double>(i), list.partner[k], k);
-      list.history[k].rollingTorque = 2.0 * list.history[k].shear;
+      list.history.shear[k] = Eigen::Vector3d(static_cast<double>(i), list.partner[k], k);
+      list.history.rollingTorque[k] = 2.0 * list.history.shear[k];
       list.touching[k] = static_cast<std::uint8_t>(k % 2);
-      shear[{static_cast<int>(i), list.partner[k]}] = list.history[k].shear;
+      shear[{static_cast<int>(i), list.partner[k]}] = list.history.shear[k];
     }
   std::vector<int> newOfOld(n);
   for (std::size_t i = 0; i < n; ++i)
@@ -162,8 +163,8 @@ TEST(NeighborListPermute, KeepsEveryPairAndFlipsTheHistoryOfReversedPairs) {
       const auto it = shear.find(reversed ? std::make_pair(j, i) : std::make_pair(i, j));
       ASSERT_NE(it, shear.end());
       const Eigen::Vector3d want = reversed ? Eigen::Vector3d(-it->second) : it->second;
-      EXPECT_EQ(list.history[k].shear, want);
-      EXPECT_EQ(list.history[k].rollingTorque, 2.0 * want);
+      EXPECT_EQ(list.history.shear[k], want);
+      EXPECT_EQ(list.history.rollingTorque[k], 2.0 * want);
       flipped += reversed ? 1 : 0;
     }
   EXPECT_GT(flipped, 0u);
