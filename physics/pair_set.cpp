@@ -22,7 +22,7 @@ std::size_t PairSet::find(std::uint64_t key) const {
 
 bool PairSet::insert(std::uint32_t a, std::uint32_t b) {
   if (a == b) throw std::invalid_argument("PairSet: a pair needs two different ids");
-  if (2 * (size_ + 1) > slots_.size()) grow();
+  if (4 * (size_ + 1) > 3 * slots_.size()) grow();
   const std::uint64_t key = keyOf(a, b);
   const std::size_t mask = slots_.size() - 1;
   std::size_t s = home(key);

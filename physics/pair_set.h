@@ -5,8 +5,8 @@
 // removeOverlappingPair); its own pair cache keeps a 32-byte btBroadphasePair per overlap plus a
 // hash table and a chain array, about 500 bytes per bead in a settled bed (7.7 overlaps per bead).
 // This set keeps one 8-byte key per overlap in an open-addressing table (linear probing, kept at
-// most half full, deletion by backward shift so that no tombstones build up): 16 to 32 bytes per
-// overlap, and one cache line per lookup.
+// most three quarters full, deletion by backward shift so that no tombstones build up): 11 to 21
+// bytes per overlap, and a lookup reads one or two cache lines.
 #pragma once
 
 #include <cstdint>

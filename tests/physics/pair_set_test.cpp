@@ -54,8 +54,8 @@ TEST(PairSet, AgreesWithAStdSetUnderRandomInsertsAndRemovals) {
     if (op % 20000 == 0) expectSame(set, reference);
   }
   expectSame(set, reference);
-  EXPECT_GT(set.size(), 1000u);  // the table grew past its first size
-  EXPECT_GE(set.capacity(), 2 * set.size());
+  EXPECT_GT(set.size(), 1000u);                   // the table grew past its first size
+  EXPECT_GE(3 * set.capacity(), 4 * set.size());  // at most three quarters full
 }
 
 TEST(PairSet, EveryPairOfAnIdGoesAndNoOther) {
