@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "physics/disc_setup.h"
 
+#include <malloc.h>
+
 #include <cmath>
+#include <vector>
 
 #include "physics/filling.h"
 
@@ -14,8 +17,12 @@ std::unique_ptr<World> makeDiscWorld(const DiscCase& c) {
   world->setDisc(spec);
   const long n = beadsForFillDegree(c.fillFraction, spec, c.solidFraction, c.beadDiameter);
   const double r = 0.5 * c.beadDiameter;
-  for (const auto& x : fillPan(*world->disc(), n, r, c.insertionGap, c.seed))
-    world->particles().add(x, r, c.materials.particle.density);
+  const std::vector<Eigen::Vector3d> sites = fillPan(*world->disc(), n, r, c.insertionGap, c.seed);
+  world->particles().reserve(sites.size());
+  for (const auto& x : sites) world->particles().add(x, r, c.materials.particle.density);
+  // The filling's lattice of candidate sites (about 600 bytes a bead, freed by now) would stay
+  // resident in the heap for the whole run: handed back to the system.
+  malloc_trim(0);
   return world;
 }
 

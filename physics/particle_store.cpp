@@ -1,9 +1,17 @@
 // SPDX-License-Identifier: MIT
 #include "physics/particle_store.h"
 
+#include <initializer_list>
 #include <numbers>
 
 namespace discsim {
+
+void ParticleStore::reserve(std::size_t n) {
+  for (auto* v : {&position, &velocity, &angularVelocity, &force, &torque}) v->reserve(n);
+  for (auto* v : {&radius, &mass, &invMass, &inertia, &invInertia, &rollingBudget}) v->reserve(n);
+  lost.reserve(n);
+  id.reserve(n);
+}
 
 std::size_t ParticleStore::add(const Eigen::Vector3d& x, double r, double density,
                                const Eigen::Vector3d& v) {

@@ -30,6 +30,9 @@ struct ParticleStore {
 
   std::size_t size() const { return position.size(); }
 
+  /// Room for n beads in every array, so that adding them one by one leaves no slack (the
+  /// arrays would otherwise grow by doubling: up to twice the memory).
+  void reserve(std::size_t n);
   /// Adds a solid sphere of the given radius (m) and density (kg/m^3); returns its index.
   std::size_t add(const Eigen::Vector3d& x, double r, double density,
                   const Eigen::Vector3d& v = Eigen::Vector3d::Zero());
