@@ -716,7 +716,7 @@ void World::computeForces() {
         const double* __restrict x = reinterpret_cast<const double*>(p.position.data());
         const double* __restrict radius = p.radius.data();
         const int* __restrict partner = neighbors_.partner.data();
-        const std::uint8_t* __restrict wasTouching = neighbors_.touching.data();
+        std::uint8_t* __restrict touchingFlag = neighbors_.touching.data();
         int* __restrict outPair = touchPair.data();
         int* __restrict outRow = touchRow.data();
         std::size_t touching = 0;
@@ -738,9 +738,9 @@ void World::computeForces() {
             outPair[touching] = k;
             outRow[touching] = static_cast<int>(i);
             touching += apart ? 0 : 1;
-            if (apart && wasTouching[k]) {  // a contact ended
+            if (apart && touchingFlag[k]) {  // a contact ended
               neighbors_.history.reset(static_cast<std::size_t>(k));
-              neighbors_.touching[static_cast<std::size_t>(k)] = 0;
+              touchingFlag[k] = 0;
             }
           }
         }
