@@ -738,7 +738,9 @@ void World::computeForces() {
             outPair[touching] = k;
             outRow[touching] = static_cast<int>(i);
             touching += apart ? 0 : 1;
-            if (apart && touchingFlag[k]) {  // a contact ended
+            // Branch only on a contact that ended (rare), not on `apart` (a coin toss): the
+            // flag is read whatever the answer, and the two are combined without a branch.
+            if ((static_cast<unsigned>(apart) & touchingFlag[k]) != 0) {  // a contact ended
               neighbors_.history.reset(static_cast<std::size_t>(k));
               touchingFlag[k] = 0;
             }
