@@ -670,22 +670,38 @@ void World::computeForces() {
           cf.torque = torqueJ;
           cf.budget = b.budgetJ[l];
         }
-        ++tally.contactsPP;
+      }
+      // The diagnostics, in a loop of their own over locals (kept in registers, and no longer
+      // waiting on the stores above): the largest force, ties to the lowest pair, and the largest
+      // overlap against the smaller bead's diameter.
+      tally.contactsPP += b.count;
+      double maxForce2 = tally.maxForcePP2, maxRatio = tally.maxOverlapRatio;
+      int maxLane = -1;
+      long maxPair = tally.maxForcePPPair;
+      for (int l = 0; l < b.count; ++l) {
         const double fmag2 = b.force2[l];
-        if (fmag2 > tally.maxForcePP2 || (fmag2 == tally.maxForcePP2 && k < tally.maxForcePPPair)) {
-          tally.maxForcePP2 = fmag2;
-          tally.maxForcePPPair = k;
-          tally.maxForcePPPoint =
-              p.position[i] - b.armI[l] * Eigen::Vector3d(b.nx[l], b.ny[l], b.nz[l]);
+        if (fmag2 > maxForce2 || (fmag2 == maxForce2 && pairOf[l] < maxPair)) {
+          maxForce2 = fmag2;
+          maxPair = pairOf[l];
+          maxLane = l;
         }
-        const double overlap = b.overlap[l];
-        tally.maxOverlapRatio =
-            std::max(tally.maxOverlapRatio, overlap / (2.0 * std::min(p.radius[i], p.radius[j])));
-        if (settings_.trackElasticEnergy) {
-          const double radius = b.effectiveRadius[l];
+        maxRatio = std::max(maxRatio, b.overlap[l] / (2.0 * std::min(b.radiusI[l], b.radiusJ[l])));
+      }
+      tally.maxOverlapRatio = maxRatio;
+      if (maxLane >= 0) {
+        const int l = maxLane;
+        tally.maxForcePP2 = maxForce2;
+        tally.maxForcePPPair = maxPair;
+        tally.maxForcePPPoint =
+            p.position[beadI[l]] - b.armI[l] * Eigen::Vector3d(b.nx[l], b.ny[l], b.nz[l]);
+      }
+      if (settings_.trackElasticEnergy) {
+        for (int l = 0; l < b.count; ++l) {
+          const double radius = b.effectiveRadius[l], overlap = b.overlap[l];
           const hertz::NormalResult hn = hertz::normal(pp_.effectiveYoungs, radius, overlap);
           const double st = mindlin::stiffness(pp_.effectiveShear, radius, overlap);
-          tally.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * shear.squaredNorm();
+          const double s2 = b.sx[l] * b.sx[l] + b.sy[l] * b.sy[l] + b.sz[l] * b.sz[l];
+          tally.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * s2;
         }
       }
       b.count = 0;
