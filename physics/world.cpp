@@ -449,9 +449,10 @@ namespace {
 constexpr std::size_t kRowGrain = 128;  ///< Verlet-list rows per chunk of the pair loop
 }  // namespace
 
-// Every per-bead loop runs over the force blocks (force_blocks.h), block b on thread
-// b mod threads: a thread keeps touching the same beads, whose data stay in its core's cache.
-// Sums over beads (energies) are made per block, then over the blocks in order: the same sums,
+// The contact loops run over the force blocks (force_blocks.h), block b on thread b mod
+// threads. The integration halves run over equal shares of the beads (forEachBeadRange): the
+// blocks are cut for equal contact work, and so hold unequal bead counts. Sums over beads
+// (energies) are made per chunk of kBeadChunk beads, then over the chunks in order: the same sums,
 // bit for bit, whatever the number of threads.
 template <class Body>
 void World::forEachBlock(Body&& body) {
@@ -467,6 +468,25 @@ void World::forEachBlock(Body&& body) {
         for (int b = thread; b < blocks; b += threads) body(b, thread);
       },
       std::min(threads, blocks));
+}
+
+template <class Body>
+void World::forEachBeadRange(Body&& body) {
+  const std::size_t n = particles_.size();
+  const std::size_t threads = static_cast<std::size_t>(pool_->size());
+  const std::size_t chunks = (n + kBeadChunk - 1) / kBeadChunk;
+  auto range = [&](std::size_t t) { return std::min(n, (t * chunks / threads) * kBeadChunk); };
+  if (threads == 1 || chunks <= 1) {
+    body(std::size_t{0}, n, 0);
+    return;
+  }
+  const int participants = static_cast<int>(std::min(threads, chunks));
+  pool_->run(
+      [&](int thread) {
+        const std::size_t t = static_cast<std::size_t>(thread);
+        body(range(t), range(t + 1), thread);
+      },
+      participants);
 }
 
 verlet::BeadArrays World::beadArrays() {
@@ -486,9 +506,7 @@ void World::integrateFirstHalf() {
   const verlet::BeadArrays arrays = beadArrays();
   displacement2_.resize(p.size());
   threadMax_.assign(static_cast<std::size_t>(pool_->size()), maxDisplacement2_);
-  forEachBlock([&](int block, int thread) {
-    const std::size_t begin = static_cast<std::size_t>(blocks_.blockStart[block]);
-    const std::size_t end = static_cast<std::size_t>(blocks_.blockStart[block + 1]);
+  forEachBeadRange([&](std::size_t begin, std::size_t end, int thread) {
     verlet::firstHalf(arrays, begin, end, dt, edem, displacement2_.data());
     double maxD2 = threadMax_[static_cast<std::size_t>(thread)];
     for (std::size_t i = begin; i < end; ++i) maxD2 = std::max(maxD2, displacement2_[i]);
@@ -517,43 +535,43 @@ void World::integrateSecondHalf() {
     const double outer = spec.radius + 2.0 * spec.lipRadius;
     pan.outerRadius2 = outer * outer;
   }
-  const std::size_t blocks = static_cast<std::size_t>(blocks_.count());
-  blockSums_.assign(blocks, BlockSums{});
+  const std::size_t chunks = (n + kBeadChunk - 1) / kBeadChunk;
+  blockSums_.assign(chunks, BlockSums{});
   beadStatus_.resize(n);
-  forEachBlock([&](int block, int) {
-    const std::size_t begin = static_cast<std::size_t>(blocks_.blockStart[block]);
-    const std::size_t end = static_cast<std::size_t>(blocks_.blockStart[block + 1]);
+  forEachBeadRange([&](std::size_t begin, std::size_t end, int) {
     verlet::secondHalf(arrays, p.lost.data(), disc_ ? &pan : nullptr, begin, end, dt, edem,
                        beadStatus_.data());
-    BlockSums sums;
-    for (std::size_t i = begin; i < end; ++i) {
-      if (p.lost[i]) continue;
-      if (beadStatus_[i] != 0) {
-        ++sums.flagged;
-        continue;
+    for (std::size_t chunkBegin = begin; chunkBegin < end; chunkBegin += kBeadChunk) {
+      BlockSums sums;
+      for (std::size_t i = chunkBegin; i < std::min(end, chunkBegin + kBeadChunk); ++i) {
+        if (p.lost[i]) continue;
+        if (beadStatus_[i] != 0) {
+          ++sums.flagged;
+          continue;
+        }
+        const double e = 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
+                         0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
+        sums.kinetic += e;
+        sums.potential -= p.mass[i] * g.dot(p.position[i]);
+        sums.mass += p.mass[i];
+        const double specific = e / p.mass[i];
+        if (specific > sums.maxSpecific)
+          sums.maxSpecific = specific, sums.maxBead = static_cast<long>(i);
       }
-      const double e = 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
-                       0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
-      sums.kinetic += e;
-      sums.potential -= p.mass[i] * g.dot(p.position[i]);
-      sums.mass += p.mass[i];
-      const double specific = e / p.mass[i];
-      if (specific > sums.maxSpecific)
-        sums.maxSpecific = specific, sums.maxBead = static_cast<long>(i);
+      blockSums_[chunkBegin / kBeadChunk] = sums;
     }
-    blockSums_[static_cast<std::size_t>(block)] = sums;
   });
   BlockSums total;
-  for (std::size_t b = 0; b < blocks; ++b) {
-    const BlockSums& sums = blockSums_[b];
+  for (std::size_t c = 0; c < chunks; ++c) {
+    const BlockSums& sums = blockSums_[c];
     total.kinetic += sums.kinetic;
     total.potential += sums.potential;
     total.mass += sums.mass;
     if (sums.maxSpecific > total.maxSpecific)
       total.maxSpecific = sums.maxSpecific, total.maxBead = sums.maxBead;
     if (sums.flagged == 0) continue;
-    const std::size_t end = static_cast<std::size_t>(blocks_.blockStart[b + 1]);
-    for (std::size_t i = static_cast<std::size_t>(blocks_.blockStart[b]); i < end; ++i) {
+    const std::size_t end = std::min(n, (c + 1) * kBeadChunk);
+    for (std::size_t i = c * kBeadChunk; i < end; ++i) {
       if (beadStatus_[i] == 0) continue;
       // Retire the bead: it stops moving and takes part in nothing from now on.
       if (beadStatus_[i] == 1)
@@ -617,24 +635,144 @@ void World::wallContact(std::size_t i, const WallContact& c, const PairParams& p
   }
 }
 
+// The pan's and the plane walls' contacts of beads [beadBegin, beadEnd), added to their forces:
+// a bead's pan features in the order DiscGeometry gives them, then the planes in wall order.
+template <rolling::Model kRolling>
+void World::wallForces(std::size_t beadBegin, std::size_t beadEnd, PairBatch& b,
+                       ForceTally& tally) {
+  ParticleStore& p = particles_;
+  const double dt = settings_.timeStep;
+  const std::size_t slots = wallSlots();
+  const Eigen::Vector3d omega = disc_ ? disc_->angularVelocity() : Eigen::Vector3d::Zero();
+  std::size_t wallBead[PairBatch::kLanes], wallSlot[PairBatch::kLanes];
+  b.count = 0;
+  auto flushWalls = [&] {
+    if (b.count == 0) return;
+    evaluateWallBatch(pw_, dt, kRolling, b);
+    for (int l = 0; l < b.count; ++l) {
+      const std::size_t i = wallBead[l], slot = wallSlot[l];
+      Eigen::Vector3d& shear = wallHistory_.shear[slot];
+      shear = Eigen::Vector3d(b.sx[l], b.sy[l], b.sz[l]);
+      if constexpr (kRolling == rolling::Model::Epsd2)
+        wallHistory_.rollingTorque[slot] = Eigen::Vector3d(b.qx[l], b.qy[l], b.qz[l]);
+      wallTouching_[slot] = 1;
+      p.force[i] += Eigen::Vector3d(b.fx[l], b.fy[l], b.fz[l]);
+      p.torque[i] += Eigen::Vector3d(b.tix[l], b.tiy[l], b.tiz[l]);
+      if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += b.budgetI[l];
+      ++tally.contactsPW;
+      const double overlap = b.overlap[l];
+      tally.maxOverlapRatio = std::max(tally.maxOverlapRatio, 0.5 * overlap / p.radius[i]);
+      tally.maxForcePW = std::max(tally.maxForcePW, std::sqrt(b.force2[l]));
+      if (settings_.trackElasticEnergy) {
+        const double radius = b.effectiveRadius[l];
+        const hertz::NormalResult hn = hertz::normal(pw_.effectiveYoungs, radius, overlap);
+        const double st = mindlin::stiffness(pw_.effectiveShear, radius, overlap);
+        tally.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * shear.squaredNorm();
+      }
+    }
+    b.count = 0;
+  };
+  for (std::size_t i = beadBegin; i < beadEnd; ++i) {
+    // The pan, for the beads Bullet pairs with the pan body: its contacts go into a batch for
+    // the vectorised law (as wallContact computes them; applied in the same order).
+    if (discBead_[i] && !p.lost[i]) {
+      std::array<WallContact, kDiscFeatureCount> found;
+      const int count = disc_->contacts(p.position[i], p.radius[i], found);
+      bool inContact[kDiscFeatureCount] = {false, false, false};
+      for (int c = 0; c < count; ++c) {
+        const WallContact& wc = found[c];
+        const std::size_t slot = i * slots + static_cast<std::size_t>(wc.feature);
+        inContact[wc.feature] = true;
+        const double arm = p.radius[i] - 0.5 * wc.overlap;
+        const Eigen::Vector3d relativeVelocity = p.velocity[i] +
+                                                 p.angularVelocity[i].cross(-arm * wc.normal) -
+                                                 disc_->wallVelocity(wc.point);
+        const int l = b.count++;
+        wallBead[l] = i;
+        wallSlot[l] = slot;
+        b.nx[l] = wc.normal.x();
+        b.ny[l] = wc.normal.y();
+        b.nz[l] = wc.normal.z();
+        b.overlap[l] = wc.overlap;
+        b.armI[l] = arm;
+        b.effectiveRadius[l] = wc.effectiveRadius;
+        b.effectiveMass[l] = p.mass[i];
+        b.vrx[l] = relativeVelocity.x();
+        b.vry[l] = relativeVelocity.y();
+        b.vrz[l] = relativeVelocity.z();
+        b.wix[l] = p.angularVelocity[i].x();
+        b.wiy[l] = p.angularVelocity[i].y();
+        b.wiz[l] = p.angularVelocity[i].z();
+        b.wjx[l] = omega.x();
+        b.wjy[l] = omega.y();
+        b.wjz[l] = omega.z();
+        b.invInertiaSum[l] = p.invInertia[i];
+        const Eigen::Vector3d& shear = wallHistory_.shear[slot];
+        b.sx[l] = shear.x();
+        b.sy[l] = shear.y();
+        b.sz[l] = shear.z();
+        if constexpr (kRolling == rolling::Model::Epsd2) {
+          const Eigen::Vector3d& q = wallHistory_.rollingTorque[slot];
+          b.qx[l] = q.x();
+          b.qy[l] = q.y();
+          b.qz[l] = q.z();
+        }
+        if (b.count == PairBatch::kLanes) flushWalls();
+      }
+      for (int f = 0; f < kDiscFeatureCount; ++f) {
+        const std::size_t slot = i * slots + static_cast<std::size_t>(f);
+        if (!inContact[f] && wallTouching_[slot]) {
+          wallHistory_.reset(slot);
+          wallTouching_[slot] = 0;
+        }
+      }
+    }
+
+    // Plane walls, in wall order (after the bead's pan contacts).
+    if (!planes_.empty() && !p.lost[i] && p.invMass[i] != 0.0) {
+      flushWalls();
+      for (std::size_t w = 0; w < planes_.size(); ++w) {
+        const PlaneWall& plane = planes_[w];
+        const PairParams& params = plane.particleMaterial ? pp_ : pw_;
+        const std::size_t slot = i * slots + kDiscFeatureCount + w;
+        const double dist = (p.position[i] - plane.point).dot(plane.normal);
+        const double overlap = p.radius[i] - dist;
+        if (overlap <= 0.0) {
+          if (wallTouching_[slot]) {
+            wallHistory_.reset(slot);
+            wallTouching_[slot] = 0;
+          }
+          continue;
+        }
+        const WallContact c{static_cast<int>(w), plane.normal, overlap, p.radius[i],
+                            p.position[i] - (p.radius[i] - 0.5 * overlap) * plane.normal};
+        ContactHistory history = wallHistory_.get(slot);
+        wallContact<kRolling>(i, c, params, plane.velocity, Eigen::Vector3d::Zero(), history,
+                              tally);
+        wallHistory_.set(slot, history);
+        wallTouching_[slot] = 1;
+      }
+    }
+  }
+  flushWalls();
+}
+
 template <rolling::Model kRolling>
 void World::computeForces() {
   ParticleStore& p = particles_;
   const double dt = settings_.timeStep;
   const Eigen::Vector3d g = settings_.gravity;
-  const std::size_t slots = wallSlots();
   crossForce_.resize(blocks_.crossCount());
   tallies_.assign(static_cast<std::size_t>(pool_->size()), ForceTally{});
   while (scratch_.size() < tallies_.size()) scratch_.push_back(std::make_unique<ThreadScratch>());
-  const Eigen::Vector3d omega = disc_ ? disc_->angularVelocity() : Eigen::Vector3d::Zero();
 
   // Each bead's force and torque are summed in one fixed order, whatever the number of threads
-  // (force_blocks.h): gravity, its in-block pairs in list order, its cross pairs by increasing i,
-  // the pan's features, the plane walls.
+  // (force_blocks.h): gravity, the pan's features, the plane walls, its in-block pairs in list
+  // order, its cross pairs by increasing i.
 
-  // 1. Particle-particle contacts over the Verlet list, each pair once, block by block. Touching
-  // pairs are gathered into batches and evaluated by the vectorised law (pair_batch.h); the
-  // results are then applied in pair order.
+  // 1. Block by block: each bead's walls (wallForces), then the particle-particle contacts over
+  // the Verlet list, each pair once. Touching pairs are gathered into batches and evaluated by the
+  // vectorised law (pair_batch.h); the results are then applied in pair order.
   const int* crossSlot = blocks_.crossSlot.data();
   forEachBlock([&](int block, int thread) {
     ForceTally tally;
@@ -715,6 +853,8 @@ void World::computeForces() {
       p.torque[i].setZero();
       p.rollingBudget[i] = 0.0;
     }
+    // The block's wall contacts first, then its pairs.
+    wallForces<kRolling>(first, last, b, tally);
     {
       for (std::size_t rowBegin = first; rowBegin < last; rowBegin += kRowGrain) {
         const std::size_t rowEnd = std::min(last, rowBegin + kRowGrain);
@@ -822,42 +962,10 @@ void World::computeForces() {
     tallies_[static_cast<std::size_t>(thread)].merge(tally);
   });
 
-  // 2. Each bead: its cross pairs' shares and its wall contacts.
-  forEachBlock([&](int block, int thread) {
-    const std::size_t beadBegin = static_cast<std::size_t>(blocks_.blockStart[block]);
+  // 2. Each bead: its cross pairs' shares, by increasing i.
+  forEachBlock([&](int block, int) {
     const std::size_t beadEnd = static_cast<std::size_t>(blocks_.blockStart[block + 1]);
-    ForceTally tally;
-    PairBatch& b = scratch_[static_cast<std::size_t>(thread)]->batch;
-    std::size_t wallBead[PairBatch::kLanes], wallSlot[PairBatch::kLanes];
-    b.count = 0;
-    auto flushWalls = [&] {
-      if (b.count == 0) return;
-      evaluateWallBatch(pw_, dt, kRolling, b);
-      for (int l = 0; l < b.count; ++l) {
-        const std::size_t i = wallBead[l], slot = wallSlot[l];
-        Eigen::Vector3d& shear = wallHistory_.shear[slot];
-        shear = Eigen::Vector3d(b.sx[l], b.sy[l], b.sz[l]);
-        if constexpr (kRolling == rolling::Model::Epsd2)
-          wallHistory_.rollingTorque[slot] = Eigen::Vector3d(b.qx[l], b.qy[l], b.qz[l]);
-        wallTouching_[slot] = 1;
-        p.force[i] += Eigen::Vector3d(b.fx[l], b.fy[l], b.fz[l]);
-        p.torque[i] += Eigen::Vector3d(b.tix[l], b.tiy[l], b.tiz[l]);
-        if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += b.budgetI[l];
-        ++tally.contactsPW;
-        const double overlap = b.overlap[l];
-        tally.maxOverlapRatio = std::max(tally.maxOverlapRatio, 0.5 * overlap / p.radius[i]);
-        tally.maxForcePW = std::max(tally.maxForcePW, std::sqrt(b.force2[l]));
-        if (settings_.trackElasticEnergy) {
-          const double radius = b.effectiveRadius[l];
-          const hertz::NormalResult hn = hertz::normal(pw_.effectiveYoungs, radius, overlap);
-          const double st = mindlin::stiffness(pw_.effectiveShear, radius, overlap);
-          tally.elasticEnergy += 0.4 * hn.force * overlap + 0.5 * st * shear.squaredNorm();
-        }
-      }
-      b.count = 0;
-    };
-    for (std::size_t i = beadBegin; i < beadEnd; ++i) {
-      // The cross pairs' shares, by increasing i.
+    for (std::size_t i = static_cast<std::size_t>(blocks_.blockStart[block]); i < beadEnd; ++i) {
       for (int c = blocks_.crossStart[i]; c < blocks_.crossStart[i + 1]; ++c) {
         if (!neighbors_.touching[blocks_.crossPair[static_cast<std::size_t>(c)]]) continue;
         const CrossForce& cf = crossForce_[static_cast<std::size_t>(c)];
@@ -865,90 +973,7 @@ void World::computeForces() {
         p.torque[i] += cf.torque;
         if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += cf.budget;
       }
-
-      // The pan, for the beads Bullet pairs with the pan body: its contacts go into a batch for
-      // the vectorised law (as wallContact computes them; applied in the same order).
-      if (discBead_[i] && !p.lost[i]) {
-        std::array<WallContact, kDiscFeatureCount> found;
-        const int count = disc_->contacts(p.position[i], p.radius[i], found);
-        bool inContact[kDiscFeatureCount] = {false, false, false};
-        for (int c = 0; c < count; ++c) {
-          const WallContact& wc = found[c];
-          const std::size_t slot = i * slots + static_cast<std::size_t>(wc.feature);
-          inContact[wc.feature] = true;
-          const double arm = p.radius[i] - 0.5 * wc.overlap;
-          const Eigen::Vector3d relativeVelocity = p.velocity[i] +
-                                                   p.angularVelocity[i].cross(-arm * wc.normal) -
-                                                   disc_->wallVelocity(wc.point);
-          const int l = b.count++;
-          wallBead[l] = i;
-          wallSlot[l] = slot;
-          b.nx[l] = wc.normal.x();
-          b.ny[l] = wc.normal.y();
-          b.nz[l] = wc.normal.z();
-          b.overlap[l] = wc.overlap;
-          b.armI[l] = arm;
-          b.effectiveRadius[l] = wc.effectiveRadius;
-          b.effectiveMass[l] = p.mass[i];
-          b.vrx[l] = relativeVelocity.x();
-          b.vry[l] = relativeVelocity.y();
-          b.vrz[l] = relativeVelocity.z();
-          b.wix[l] = p.angularVelocity[i].x();
-          b.wiy[l] = p.angularVelocity[i].y();
-          b.wiz[l] = p.angularVelocity[i].z();
-          b.wjx[l] = omega.x();
-          b.wjy[l] = omega.y();
-          b.wjz[l] = omega.z();
-          b.invInertiaSum[l] = p.invInertia[i];
-          const Eigen::Vector3d& shear = wallHistory_.shear[slot];
-          b.sx[l] = shear.x();
-          b.sy[l] = shear.y();
-          b.sz[l] = shear.z();
-          if constexpr (kRolling == rolling::Model::Epsd2) {
-            const Eigen::Vector3d& q = wallHistory_.rollingTorque[slot];
-            b.qx[l] = q.x();
-            b.qy[l] = q.y();
-            b.qz[l] = q.z();
-          }
-          if (b.count == PairBatch::kLanes) flushWalls();
-        }
-        for (int f = 0; f < kDiscFeatureCount; ++f) {
-          const std::size_t slot = i * slots + static_cast<std::size_t>(f);
-          if (!inContact[f] && wallTouching_[slot]) {
-            wallHistory_.reset(slot);
-            wallTouching_[slot] = 0;
-          }
-        }
-      }
-
-      // Plane walls, in wall order (after the bead's pan contacts).
-      if (!planes_.empty() && !p.lost[i] && p.invMass[i] != 0.0) {
-        flushWalls();
-        for (std::size_t w = 0; w < planes_.size(); ++w) {
-          const PlaneWall& plane = planes_[w];
-          const PairParams& params = plane.particleMaterial ? pp_ : pw_;
-          const std::size_t slot = i * slots + kDiscFeatureCount + w;
-          const double dist = (p.position[i] - plane.point).dot(plane.normal);
-          const double overlap = p.radius[i] - dist;
-          if (overlap <= 0.0) {
-            if (wallTouching_[slot]) {
-              wallHistory_.reset(slot);
-              wallTouching_[slot] = 0;
-            }
-            continue;
-          }
-          const WallContact c{static_cast<int>(w), plane.normal, overlap, p.radius[i],
-                              p.position[i] - (p.radius[i] - 0.5 * overlap) * plane.normal};
-          ContactHistory history = wallHistory_.get(slot);
-          wallContact<kRolling>(i, c, params, plane.velocity, Eigen::Vector3d::Zero(), history,
-                                tally);
-          wallHistory_.set(slot, history);
-          wallTouching_[slot] = 1;
-        }
-      }
     }
-    flushWalls();
-    tallies_[static_cast<std::size_t>(thread)].merge(tally);
   });
 
   // The threads' diagnostics, combined in thread order (maxima and counts do not depend on it;

@@ -137,12 +137,21 @@ class World {
     void merge(const ForceTally& t);
   };
   template <rolling::Model kRolling>
+  void wallForces(std::size_t beadBegin, std::size_t beadEnd, PairBatch& b, ForceTally& tally);
+  template <rolling::Model kRolling>
   void wallContact(std::size_t i, const WallContact& c, const PairParams& params,
                    const Eigen::Vector3d& wallVelocity, const Eigen::Vector3d& wallOmega,
                    ContactHistory& history, ForceTally& tally);
   /// body(block, thread) for every force block, block b on thread b mod threads.
   template <class Body>
   void forEachBlock(Body&& body);
+  /// body(begin, end, thread) once per thread, for a range of about N / threads beads whose
+  /// ends are multiples of kBeadChunk (the last ends at N): the per-bead loops, split by bead
+  /// count (the force blocks are cut by pair work) into whole chunks, so that sums made per
+  /// chunk do not depend on the number of threads.
+  template <class Body>
+  void forEachBeadRange(Body&& body);
+  static constexpr std::size_t kBeadChunk = 64;
   void prepare();
   void updateNeighbors();
   /// Re-sorts beads, pair and wall histories and Bullet's proxies into spatialOrder.
@@ -178,7 +187,7 @@ class World {
   };
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;  ///< (threads)
   std::vector<std::uint8_t> beadStatus_;  ///< (N) 1 = non-finite, 2 = left the pan, this step
-  /// A force block's sums over its beads this step (added over the blocks in order).
+  /// A bead chunk's sums over its beads this step (added over the chunks in order).
   struct BlockSums {
     double kinetic = 0.0, potential = 0.0;  ///< (unit: J)
     double mass = 0.0;                      ///< active beads (unit: kg)
@@ -186,7 +195,7 @@ class World {
     long maxBead = -1;                      ///< its bead
     int flagged = 0;                        ///< beads with a status (to retire)
   };
-  std::vector<BlockSums> blockSums_;    ///< (force blocks)
+  std::vector<BlockSums> blockSums_;    ///< (bead chunks)
   std::vector<double> displacement2_;   ///< (N) |x - x_build|^2 this step
   std::vector<double> threadMax_;       ///< (threads) partial maxima
   std::vector<std::uint8_t> discBead_;  ///< (N) 1 = Bullet pairs the bead with the pan
