@@ -351,7 +351,7 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
                               const std::vector<double>& radius,
                               const std::vector<std::uint8_t>& lost, double margin,
                               std::vector<std::pair<int, int>>& beadPairs,
-                              std::vector<int>& discBeads) {
+                              std::vector<int>& discBeads, PairTest test) {
   Impl& m = *impl_;
   const std::size_t n = position.size();
   if (m.beads.size() < n) m.beads.resize(n, nullptr);
@@ -438,6 +438,11 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
     }
     if (out[static_cast<std::size_t>(i)] || out[static_cast<std::size_t>(j)]) return;
     ++beadBead;
+    if (test == PairTest::Spheres) {
+      const std::size_t a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+      const double cut = radius[a] + radius[b] + 2.0 * margin;
+      if ((position[a] - position[b]).squaredNorm() >= cut * cut) return;
+    }
     if (i > j) std::swap(i, j);
     beadPairs.emplace_back(i, j);
   };

@@ -35,6 +35,11 @@ struct DiscSpec;
 /// tree (btDbvtBroadphase) re-collides every moved leaf and re-inserts its pairs.
 enum class BroadphaseKind { SweepAndPrune, DynamicTree };
 
+/// Which of Bullet's overlapping pairs update() returns: every pair of overlapping boxes, or
+/// only those whose spheres of radius r + margin overlap (|x_i - x_j| < r_i + r_j + 2 margin,
+/// the Verlet list's own test, applied while the pairs are read out).
+enum class PairTest { Boxes, Spheres };
+
 struct BroadphaseStats {
   long updates = 0;            ///< pair-cache refreshes so far
   std::size_t cachePairs = 0;  ///< bead-bead pairs in Bullet's cache at the last update
@@ -60,11 +65,12 @@ class BulletBroadphase {
   void setFrame(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& origin);
 
   /// Sets each bead's AABB to centre +- (radius + margin) (margin in m), refreshes Bullet's pair
-  /// cache and returns the bead-bead pairs (i < j) and the beads paired with the pan.
-  /// Beads with lost[i] != 0 are removed from the broadphase and paired with nothing.
+  /// cache and returns the bead-bead pairs (i < j) that pass `test`, and the beads paired with
+  /// the pan. Beads with lost[i] != 0 are removed from the broadphase and paired with nothing.
   void update(const std::vector<Eigen::Vector3d>& position, const std::vector<double>& radius,
               const std::vector<std::uint8_t>& lost, double margin,
-              std::vector<std::pair<int, int>>& beadPairs, std::vector<int>& discBeads);
+              std::vector<std::pair<int, int>>& beadPairs, std::vector<int>& discBeads,
+              PairTest test = PairTest::Boxes);
 
   /// Renumbers the beads (bead i becomes newOfOld[i]); their proxies stay where they are.
   void permute(const std::vector<int>& newOfOld);

@@ -389,18 +389,16 @@ void World::updateNeighbors() {
         Eigen::AngleAxisd(-disc_->spinAngle(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     broadphase_->setFrame(disc_->bodyRotation() * tilt.transpose(), disc_->spec().origin);
   }
-  broadphase_->update(p.position, p.radius, p.lost, halfSkin, candidatePairs_, discBeads_);
-  // Exact filter: keep pairs closer than r_i + r_j + skin (in place: Bullet's cache holds about
-  // twice as many pairs as the list).
-  std::size_t kept = 0;
-  for (const auto& [i, j] : candidatePairs_) {
-    const double cut = p.radius[i] + p.radius[j] + settings_.skin;
-    if ((p.position[i] - p.position[j]).squaredNorm() < cut * cut) candidatePairs_[kept++] = {i, j};
-  }
-  candidatePairs_.resize(kept);
+  // Bullet's box overlaps, kept only where the beads are closer than r_i + r_j + skin (the
+  // spheres of radius r + skin/2 overlap): about half of them.
+  broadphase_->update(p.position, p.radius, p.lost, halfSkin, candidatePairs_, discBeads_,
+                      PairTest::Spheres);
   neighbors_.rebuild(p.size(), candidatePairs_);
-  std::sort(discBeads_.begin(), discBeads_.end());
+  // The pan's beads, flagged, then listed by increasing index.
   markDiscBeads();
+  discBeads_.clear();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (discBead_[i]) discBeads_.push_back(static_cast<int>(i));
   positionAtBuild_ = p.position;
   blocks_.build(p.size(), neighbors_, settings_.forceBlockLevels);
   maxDisplacement2_ = 0.0;

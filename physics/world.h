@@ -172,7 +172,7 @@ class World {
   std::unique_ptr<BulletBroadphase> broadphase_;
   std::unique_ptr<ThreadPool> pool_;
   NeighborList neighbors_;
-  std::vector<std::pair<int, int>> candidatePairs_;  ///< Bullet's pairs, then the filtered ones
+  std::vector<std::pair<int, int>> candidatePairs_;  ///< the pairs Bullet returns at a build
   std::vector<int> discBeads_;
   std::vector<Eigen::Vector3d> positionAtBuild_;
   ContactHistories wallHistory_;            ///< (N x wallSlots)

@@ -125,6 +125,30 @@ TEST(Broadphase, BulletReportsEveryPairWithinTwiceTheMargin) {
   EXPECT_EQ(missing(wantedActive, got), 0u);
 }
 
+// With PairTest::Spheres the pairs read out of Bullet are exactly those closer than
+// r_i + r_j + 2 margin: none missing and none farther, a subset of the boxes' pairs.
+TEST(Broadphase, TheSphereTestReturnsExactlyThePairsWithinTwiceTheMargin) {
+  Packing p = densePacking(7);
+  const double margin = 1e-3;
+  std::vector<std::uint8_t> lost(p.position.size(), 0);
+  for (std::size_t i = 0; i < lost.size(); i += 7) lost[i] = 1;
+  std::vector<std::pair<int, int>> boxes, spheres;
+  std::vector<int> discBeads;
+  BulletBroadphase a, b;
+  a.update(p.position, p.radius, lost, margin, boxes, discBeads, PairTest::Boxes);
+  b.update(p.position, p.radius, lost, margin, spheres, discBeads, PairTest::Spheres);
+  PairSet wanted;
+  for (const auto& q : bruteForcePairs(p.position, p.radius, 2.0 * margin))
+    if (!lost[q.first] && !lost[q.second]) wanted.insert(q);
+  const PairSet got(spheres.begin(), spheres.end());
+  EXPECT_EQ(got.size(), spheres.size());  // no pair twice
+  for (const auto& [i, j] : spheres) ASSERT_LT(i, j);
+  EXPECT_EQ(got, wanted);
+  EXPECT_EQ(missing(got, PairSet(boxes.begin(), boxes.end())), 0u);
+  EXPECT_GT(boxes.size(), spheres.size());  // boxes overlap at their corners too
+  EXPECT_EQ(b.stats().cachePairs, boxes.size());  // the stats count the boxes either way
+}
+
 // Many new beads go into the sweep and prune at once (edges sorted per axis, one sweep for the
 // overlaps); a few at a time go one by one through Bullet's own insertion. Both must leave the
 // same pairs in the cache. Two anchor beads far apart come first, so that both broadphases are
