@@ -145,7 +145,7 @@ TEST(Broadphase, TheSphereTestReturnsExactlyThePairsWithinTwiceTheMargin) {
   for (const auto& [i, j] : spheres) ASSERT_LT(i, j);
   EXPECT_EQ(got, wanted);
   EXPECT_EQ(missing(got, PairSet(boxes.begin(), boxes.end())), 0u);
-  EXPECT_GT(boxes.size(), spheres.size());  // boxes overlap at their corners too
+  EXPECT_GT(boxes.size(), spheres.size());        // boxes overlap at their corners too
   EXPECT_EQ(b.stats().cachePairs, boxes.size());  // the stats count the boxes either way
 }
 
