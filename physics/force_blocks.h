@@ -11,8 +11,9 @@
 // The force order this gives (World::computeForces): a block's thread visits its rows in order;
 // each pair is evaluated by the thread of its row bead i, which adds it to i at once, and to j at
 // once if j is in the same block. A cross pair's share for j goes to a slot; each bead adds its
-// slots (by increasing i) after all blocks are done. So a bead sums: gravity, its in-block pairs
-// in list order, its cross slots by increasing i, then its walls. One thread visiting the blocks
+// slots (by increasing i) after all blocks are done. So a bead sums: gravity, its walls (added by
+// its block's thread before the block's pairs), its in-block pairs in list order, then its cross
+// slots by increasing i. One thread visiting the blocks
 // one after the other makes exactly the same additions as a team running them side by side: the
 // trajectories are bit-identical for any thread count.
 #pragma once
