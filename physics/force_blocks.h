@@ -13,9 +13,9 @@
 // once if j is in the same block. A cross pair's share for j goes to a slot; each bead adds its
 // slots (by increasing i) after all blocks are done. So a bead sums: gravity, its walls (added by
 // its block's thread before the block's pairs), its in-block pairs in list order, then its cross
-// slots by increasing i. One thread visiting the blocks
-// one after the other makes exactly the same additions as a team running them side by side: the
-// trajectories are bit-identical for any thread count.
+// slots by increasing i. One thread visiting the blocks one after the other makes exactly the
+// same additions as a team running them side by side: the trajectories are bit-identical for any
+// thread count.
 #pragma once
 
 #include <Eigen/Core>
