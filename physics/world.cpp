@@ -472,7 +472,7 @@ template <class Body>
 void World::forEachBeadRange(Body&& body) {
   const std::size_t n = particles_.size();
   const std::size_t threads = static_cast<std::size_t>(pool_->size());
-  const std::size_t chunks = (n + kBeadChunk - 1) / kBeadChunk;
+  const std::size_t chunks = beadChunks();
   auto range = [&](std::size_t t) { return std::min(n, (t * chunks / threads) * kBeadChunk); };
   if (threads == 1 || chunks <= 1) {
     body(std::size_t{0}, n, 0);
@@ -533,14 +533,14 @@ void World::integrateSecondHalf() {
     const double outer = spec.radius + 2.0 * spec.lipRadius;
     pan.outerRadius2 = outer * outer;
   }
-  const std::size_t chunks = (n + kBeadChunk - 1) / kBeadChunk;
-  blockSums_.assign(chunks, BlockSums{});
+  const std::size_t chunks = beadChunks();
+  chunkSums_.assign(chunks, ChunkSums{});
   beadStatus_.resize(n);
   forEachBeadRange([&](std::size_t begin, std::size_t end, int) {
     verlet::secondHalf(arrays, p.lost.data(), disc_ ? &pan : nullptr, begin, end, dt, edem,
                        beadStatus_.data());
     for (std::size_t chunkBegin = begin; chunkBegin < end; chunkBegin += kBeadChunk) {
-      BlockSums sums;
+      ChunkSums sums;
       for (std::size_t i = chunkBegin; i < std::min(end, chunkBegin + kBeadChunk); ++i) {
         if (p.lost[i]) continue;
         if (beadStatus_[i] != 0) {
@@ -556,12 +556,12 @@ void World::integrateSecondHalf() {
         if (specific > sums.maxSpecific)
           sums.maxSpecific = specific, sums.maxBead = static_cast<long>(i);
       }
-      blockSums_[chunkBegin / kBeadChunk] = sums;
+      chunkSums_[chunkBegin / kBeadChunk] = sums;
     }
   });
-  BlockSums total;
+  ChunkSums total;
   for (std::size_t c = 0; c < chunks; ++c) {
-    const BlockSums& sums = blockSums_[c];
+    const ChunkSums& sums = chunkSums_[c];
     total.kinetic += sums.kinetic;
     total.potential += sums.potential;
     total.mass += sums.mass;

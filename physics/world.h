@@ -152,6 +152,7 @@ class World {
   template <class Body>
   void forEachBeadRange(Body&& body);
   static constexpr std::size_t kBeadChunk = 64;
+  std::size_t beadChunks() const { return (particles_.size() + kBeadChunk - 1) / kBeadChunk; }
   void prepare();
   void updateNeighbors();
   /// Re-sorts beads, pair and wall histories and Bullet's proxies into spatialOrder.
@@ -188,14 +189,14 @@ class World {
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;  ///< (threads)
   std::vector<std::uint8_t> beadStatus_;  ///< (N) 1 = non-finite, 2 = left the pan, this step
   /// A bead chunk's sums over its beads this step (added over the chunks in order).
-  struct BlockSums {
+  struct ChunkSums {
     double kinetic = 0.0, potential = 0.0;  ///< (unit: J)
     double mass = 0.0;                      ///< active beads (unit: kg)
     double maxSpecific = 0.0;               ///< largest KE / m (unit: J/kg)
     long maxBead = -1;                      ///< its bead
     int flagged = 0;                        ///< beads with a status (to retire)
   };
-  std::vector<BlockSums> blockSums_;    ///< (bead chunks)
+  std::vector<ChunkSums> chunkSums_;    ///< (bead chunks)
   std::vector<double> displacement2_;   ///< (N) |x - x_build|^2 this step
   std::vector<double> threadMax_;       ///< (threads) partial maxima
   std::vector<std::uint8_t> discBead_;  ///< (N) 1 = Bullet pairs the bead with the pan
