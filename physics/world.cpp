@@ -344,6 +344,21 @@ void World::prepare() {
   prepared_ = true;
   updateNeighbors();
   (this->*computeForcesFn_)();
+  addCrossShares(0, n);
+}
+
+void World::addCrossShares(std::size_t begin, std::size_t end) {
+  ParticleStore& p = particles_;
+  const bool edem = settings_.rollingModel == rolling::Model::Edem;
+  for (std::size_t i = begin; i < end; ++i) {
+    for (int c = blocks_.crossStart[i]; c < blocks_.crossStart[i + 1]; ++c) {
+      if (!neighbors_.touching[blocks_.crossPair[static_cast<std::size_t>(c)]]) continue;
+      const CrossForce& cf = crossForce_[static_cast<std::size_t>(c)];
+      p.force[i] += cf.force;
+      p.torque[i] += cf.torque;
+      if (edem) p.rollingBudget[i] += cf.budget;
+    }
+  }
 }
 
 void World::reorder() {
@@ -537,6 +552,7 @@ void World::integrateSecondHalf() {
   chunkSums_.assign(chunks, ChunkSums{});
   beadStatus_.resize(n);
   forEachBeadRange([&](std::size_t begin, std::size_t end, int) {
+    addCrossShares(begin, end);
     verlet::secondHalf(arrays, p.lost.data(), disc_ ? &pan : nullptr, begin, end, dt, edem,
                        beadStatus_.data());
     for (std::size_t chunkBegin = begin; chunkBegin < end; chunkBegin += kBeadChunk) {
@@ -960,19 +976,8 @@ void World::computeForces() {
     tallies_[static_cast<std::size_t>(thread)].merge(tally);
   });
 
-  // 2. Each bead: its cross pairs' shares, by increasing i.
-  forEachBlock([&](int block, int) {
-    const std::size_t beadEnd = static_cast<std::size_t>(blocks_.blockStart[block + 1]);
-    for (std::size_t i = static_cast<std::size_t>(blocks_.blockStart[block]); i < beadEnd; ++i) {
-      for (int c = blocks_.crossStart[i]; c < blocks_.crossStart[i + 1]; ++c) {
-        if (!neighbors_.touching[blocks_.crossPair[static_cast<std::size_t>(c)]]) continue;
-        const CrossForce& cf = crossForce_[static_cast<std::size_t>(c)];
-        p.force[i] += cf.force;
-        p.torque[i] += cf.torque;
-        if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += cf.budget;
-      }
-    }
-  });
+  // 2. Each bead's cross pairs' shares are added by integrateSecondHalf, bead range by bead
+  // range, just before the bead is moved (addCrossShares): one barrier fewer per step.
 
   // The threads' diagnostics, combined in thread order (maxima and counts do not depend on it;
   // the elastic energy, a test diagnostic, may differ in its last bits between thread counts).

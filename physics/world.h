@@ -119,7 +119,7 @@ class World {
   template <rolling::Model kRolling>
   void computeForces();
   /// A cross pair's share for its partner j (see force_blocks.h): written by the thread of i's
-  /// block, added to j after all blocks are done.
+  /// block, added to j after all blocks are done (addCrossShares).
   struct CrossForce {
     Eigen::Vector3d force;   ///< on j (unit: N)
     Eigen::Vector3d torque;  ///< on j (unit: N m)
@@ -154,6 +154,10 @@ class World {
   static constexpr std::size_t kBeadChunk = 64;
   std::size_t beadChunks() const { return (particles_.size() + kBeadChunk - 1) / kBeadChunk; }
   void prepare();
+  /// Adds to beads begin .. end - 1 their cross pairs' shares of this step's forces, by
+  /// increasing slot: the last terms of their sums. Called from integrateSecondHalf (and once
+  /// by prepare), so that computeForces alone leaves them out.
+  void addCrossShares(std::size_t begin, std::size_t end);
   void updateNeighbors();
   /// Re-sorts beads, pair and wall histories and Bullet's proxies into spatialOrder.
   void reorder();
