@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // A fixed team of worker threads for the step's loops (fork-join, the caller takes part).
 //
-// Why not OpenMP: a DEM step is five short parallel loops (~50 us each at 4 000 beads), so the
+// Why not OpenMP: a DEM step is three short parallel loops (~50-150 us each at 4 000 beads), so the
 // team must wait for work by spinning. libgomp's default policy spins up to GOMP_SPINCOUNT
 // (300 000 iterations) without yielding; on a machine shared with other jobs a spinning thread
 // keeps its core while the thread it waits for is descheduled, and a 2-thread run fell to

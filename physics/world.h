@@ -7,7 +7,8 @@
 //   updateNeighbors      only when some bead moved more than skin/2 since the last build
 //                        (Verlet criterion): Bullet's broadphase + exact distance filter
 //   computeForces        gravity, pp contacts over the Verlet list, pan and plane contacts
-//   integrateSecondHalf  v += dt/2 F/m, w += dt/2 T/I; energies, NaN and lost-bead checks
+//   integrateSecondHalf  the cross-block pairs' shares (addCrossShares, timed here), then
+//                        v += dt/2 F/m, w += dt/2 T/I; energies, NaN and lost-bead checks
 #pragma once
 
 #include <Eigen/Core>
