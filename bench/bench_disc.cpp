@@ -12,7 +12,8 @@
 // timed loop runs after every step as `discsim run` does; us/step includes it.
 //
 //   bench_disc [--fd 2,5] [--ai 50] [--rs 10] [--warmup 1.0] [--measure 0.5] [--skin 2e-3]
-//              [--broadphase sap,dbvt,sap-lab,sap-pan,...] [--threads 1,2] [--reps 5]
+//              [--broadphase sap,dbvt,sap-lab,sap-pan,...] [--tiles 0,1,2] [--threads 1,2]
+//              [--reps 5]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -21,6 +22,7 @@
 #include <ctime>
 #include <memory>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "case_file.h"
@@ -62,6 +64,7 @@ int main(int argc, char** argv) {
   std::vector<double> skins{discsim::WorldSettings{}.skin};
   std::vector<std::string> broadphases{"sap"};
   std::vector<int> threadCounts{1};
+  std::vector<int> tileCounts{0};
   std::string rolling = "edem";
   int reps = 5;
   app.add_option("--fd", fills, "filling degrees, % (list)")->delimiter(',')->capture_default_str();
@@ -82,6 +85,12 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
+  app.add_option("--tiles", tileCounts,
+                 "sweep-and-prune tiles (list; 0 = WorldSettings' default); the bp column shows "
+                 "the broadphase and the tiles in use, as sap:2")
+      ->delimiter(',')
+      ->check(CLI::Range(0, discsim::BulletBroadphase::kMaxTiles))
+      ->capture_default_str();
   app.add_option("--rolling", rolling, "rolling friction model: edem, cdt, epsd2")
       ->check(CLI::IsMember({"edem", "cdt", "epsd2"}))
       ->capture_default_str();
@@ -94,36 +103,38 @@ int main(int argc, char** argv) {
   for (double fd : fills)
     for (double skin : skins)
       for (const std::string& b : broadphases)
-        for (int t : threadCounts) {
-          Variant v;
-          v.fd = fd;
-          v.skin = skin;
-          v.broadphase = b;
-          v.threads = t;
-          discsim::CaseConfig config;
-          config.set("run.fill_degree_percent", discsim::CaseValue(fd));
-          config.set("run.inclination_deg", discsim::CaseValue(ai));
-          config.set("run.speed_rpm", discsim::CaseValue(rs));
-          config.set("run.time_step_s", discsim::CaseValue(dt));
-          config.set("run.rolling_model", discsim::CaseValue(rolling));
-          v.c = config.toDiscCase();
-          v.c.world.skin = skin;
-          v.c.world.broadphase = b.rfind("sap", 0) == 0 ? discsim::BroadphaseKind::SweepAndPrune
-                                                        : discsim::BroadphaseKind::DynamicTree;
-          v.c.world.broadphaseFrame =
-              b.find("-lab") != std::string::npos   ? discsim::BroadphaseFrame::Lab
-              : b.find("-pan") != std::string::npos ? discsim::BroadphaseFrame::Pan
-                                                    : discsim::BroadphaseFrame::Auto;
-          v.c.world.threads = t;
-          std::fprintf(stderr, "preparing FD %.2f %% skin %.2f mm %s %d thread(s)...\n", fd,
-                       skin * 1e3, b.c_str(), t);
-          v.world = discsim::makeDiscWorld(v.c);
-          discsim::settleBed(*v.world, v.c);
-          v.world->disc()->setAngularSpeed(v.c.spinSpeed);
-          v.world->advance(warmup);
-          v.health = std::make_unique<discsim::HealthCheck>(*v.world, v.c.spinSpeed);
-          variants.push_back(std::move(v));
-        }
+        for (int tiles : tileCounts)
+          for (int t : threadCounts) {
+            Variant v;
+            v.fd = fd;
+            v.skin = skin;
+            v.broadphase = b;
+            v.threads = t;
+            discsim::CaseConfig config;
+            config.set("run.fill_degree_percent", discsim::CaseValue(fd));
+            config.set("run.inclination_deg", discsim::CaseValue(ai));
+            config.set("run.speed_rpm", discsim::CaseValue(rs));
+            config.set("run.time_step_s", discsim::CaseValue(dt));
+            config.set("run.rolling_model", discsim::CaseValue(rolling));
+            v.c = config.toDiscCase();
+            v.c.world.skin = skin;
+            v.c.world.broadphase = b.rfind("sap", 0) == 0 ? discsim::BroadphaseKind::SweepAndPrune
+                                                          : discsim::BroadphaseKind::DynamicTree;
+            v.c.world.broadphaseFrame =
+                b.find("-lab") != std::string::npos   ? discsim::BroadphaseFrame::Lab
+                : b.find("-pan") != std::string::npos ? discsim::BroadphaseFrame::Pan
+                                                      : discsim::BroadphaseFrame::Auto;
+            v.c.world.threads = t;
+            v.c.world.broadphaseTiles = tiles;
+            std::fprintf(stderr, "preparing FD %.2f %% skin %.2f mm %s tiles %d, %d thread(s)...\n",
+                         fd, skin * 1e3, b.c_str(), tiles, t);
+            v.world = discsim::makeDiscWorld(v.c);
+            discsim::settleBed(*v.world, v.c);
+            v.world->disc()->setAngularSpeed(v.c.spinSpeed);
+            v.world->advance(warmup);
+            v.health = std::make_unique<discsim::HealthCheck>(*v.world, v.c.spinSpeed);
+            variants.push_back(std::move(v));
+          }
 
   const long stepsPerRound = std::max(1L, std::lround(measure / dt / reps));
   for (int r = 0; r < reps; ++r)
@@ -173,8 +184,9 @@ int main(int argc, char** argv) {
         "%9.3f "
         "%10.2f "
         "%8.2f %18llx\n",
-        v.fd, n, v.skin * 1e3, v.broadphase.c_str(), v.threads, 1e-6 * rate,
-        1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
+        v.fd, n, v.skin * 1e3,
+        (v.broadphase + ":" + std::to_string(v.world->broadphaseTiles())).c_str(), v.threads,
+        1e-6 * rate, 1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
         1e-6 * *std::max_element(v.rate.begin(), v.rate.end()), 1e6 * n / rate,
         1e6 * median(v.cpu) / static_cast<double>(stepsPerRound),
         1e6 * median(v.guard) / static_cast<double>(stepsPerRound), 100 * bp / staged,

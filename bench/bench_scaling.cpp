@@ -17,6 +17,7 @@
 //
 //   bench_scaling [--beads 1000,5000,20000,100000] [--threads 1] [--settle 0.2] [--warmup 0.1]
 //                 [--measure 0.04] [--similarity froude|rpm] [--broadphase sap|dbvt]
+//                 [--tiles 0]
 //                 [--frame auto|lab|pan]
 #include <malloc.h>
 #include <sys/resource.h>
@@ -60,7 +61,8 @@ struct Result {
 };
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
-               discsim::BroadphaseKind broadphase, bool froude, discsim::BroadphaseFrame frame) {
+               discsim::BroadphaseKind broadphase, bool froude, discsim::BroadphaseFrame frame,
+               int tiles) {
   const double scale = std::cbrt(static_cast<double>(target) / 4306.0);
   const double rpm = froude ? 10.0 / std::sqrt(scale) : 10.0;
   discsim::CaseConfig config;
@@ -74,6 +76,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   c.world.threads = threads;
   c.world.broadphase = broadphase;
   c.world.broadphaseFrame = frame;
+  c.world.broadphaseTiles = tiles;
   const long before = currentRssKiB();
   const double heapBefore = heapInUseBytes();
   auto world = discsim::makeDiscWorld(c);
@@ -113,6 +116,7 @@ int main(int argc, char** argv) {
   CLI::App app{"bench_scaling - particle-steps/s and memory from 1 000 to 100 000 beads"};
   std::vector<long> sizes{1000, 5000, 20000, 100000};
   int threads = 1;
+  int tiles = 0;
   std::string broadphase = "sap";
   std::string similarity = "froude";
   std::string frame = "auto";
@@ -132,6 +136,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threads", threads, "worker threads")
       ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--tiles", tiles,
+                 "sweep-and-prune tiles (0 = the default: the larger of the thread count and one "
+                 "per 6 000 beads)")
+      ->check(CLI::Range(0, discsim::BulletBroadphase::kMaxTiles))
       ->capture_default_str();
   app.add_option("--settle", settle, "settling time (cap), s")->capture_default_str();
   app.add_option("--warmup", warmup, "spinning before timing, s")->capture_default_str();
@@ -155,7 +164,8 @@ int main(int argc, char** argv) {
                                similarity == "froude",
                                frame == "lab"   ? discsim::BroadphaseFrame::Lab
                                : frame == "pan" ? discsim::BroadphaseFrame::Pan
-                                                : discsim::BroadphaseFrame::Auto);
+                                                : discsim::BroadphaseFrame::Auto,
+                               tiles);
       if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(1);
       _exit(0);
     }

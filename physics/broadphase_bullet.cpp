@@ -175,9 +175,48 @@ class BulkSweepAndPrune : public bt32BitAxisSweep3 {
 
 }  // namespace
 
+/// One tile of the space: a broadphase of its own holding the beads within the ghost reach of
+/// its region (see the header), and the pan.
+struct Tile {
+  std::unique_ptr<SweepPairCache> sweepPairs;  ///< the sweep and prune's pairs (dbvt: Bullet's)
+  std::unique_ptr<btBroadphaseInterface> broadphase;
+  btBroadphaseProxy* disc = nullptr;  ///< the pan's proxy here
+  /// A bead held here: its index and proxy. By increasing bead; a list rather than a slot per
+  /// bead, so that memory grows with the beads held, not with beads times tiles.
+  struct Member {
+    std::uint32_t bead;
+    btBroadphaseProxy* proxy;
+  };
+  std::vector<Member> members;
+  int capacity = 0;  ///< sweep and prune handles (0: no limit)
+  // The region, on the two cut axes (Bullet units): lo[a] <= x < hi[a].
+  double lo[2] = {-HUGE_VAL, -HUGE_VAL}, hi[2] = {HUGE_VAL, HUGE_VAL};
+  bool full = false;  ///< this update needed more handles than the capacity
+  std::size_t homes = 0;
+  // This update's output: the pairs and pan beads whose (lower) bead lives here.
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> discBeads;
+  std::size_t beadBead = 0;
+
+  /// How far a point lies outside the region (Chebyshev, on the cut axes; 0 inside).
+  double gap(const btVector3& c, const int axis[2]) const {
+    double d = 0.0;
+    for (int a = 0; a < 2; ++a) {
+      const double x = c[axis[a]];
+      d = std::max(d, std::max(lo[a] - x, x - hi[a]));
+    }
+    return d;
+  }
+};
+
 struct BulletBroadphase::Impl {
+  static constexpr std::size_t kBeadsPerTile = BulletBroadphase::kBeadsPerTile;
+  static constexpr std::size_t kMaxTiles = BulletBroadphase::kMaxTiles;
   double scale;
   BroadphaseKind kind;
+  int tilesWanted = 0;  ///< 0 = one per thread, more for large beds (tileCount)
+  int threads = 1;
+  ParallelFor parallelFor;
   // Bullet's narrowphase never runs here, so its pools of contact manifolds and collision
   // algorithms (4096 each by default, about 10 MB) are cut to one element each.
   static btDefaultCollisionConstructionInfo noNarrowphasePools() {
@@ -188,20 +227,21 @@ struct BulletBroadphase::Impl {
   }
   btDefaultCollisionConfiguration configuration{noNarrowphasePools()};
   btCollisionDispatcher dispatcher{&configuration};
-  // Created at the first update: the sweep-and-prune broadphase needs the world's bounds and a
-  // handle capacity; both are re-made (and every proxy re-created) when outgrown.
-  std::unique_ptr<SweepPairCache> sweepPairs;  ///< the sweep and prune's pairs (dbvt: Bullet's)
-  std::unique_ptr<btBroadphaseInterface> broadphase;
-  std::unique_ptr<btCollisionWorld> world;  ///< holds the pan, the kinematic body
+  // Created at the first update: the sweep and prune needs the world's bounds and a handle
+  // capacity; the tiles are made again (every proxy re-created) when outgrown or unbalanced.
+  std::vector<std::unique_ptr<Tile>> tiles;
+  std::unique_ptr<btCollisionWorld> world;  ///< holds the pan (kinematic body) in tile 0
   btVector3 boundsMin{0, 0, 0}, boundsMax{0, 0, 0};
-  int capacity = 0;
-  // Beads are bare broadphase proxies (88 bytes each, against 624 for a btCollisionObject):
-  // Bullet never needs their shapes, only their AABBs. A proxy's client object encodes the bead
-  // index (index + 1, never a valid pointer); the pan's is its btCollisionObject.
-  std::vector<btBroadphaseProxy*> beads;  ///< nullptr = not in the broadphase (retired)
-  std::vector<std::uint8_t> outOfPlay;    ///< this update: 1 = retired or out of reach
+  int cutAxis[2] = {0, 1};      ///< the axes the tiles are cut along (Bullet frame)
+  double imbalanceAtCut = 0.0;  ///< busiest tile's home beads over the mean (0: not yet known)
+  bool recut = false;           ///< re-make the tiles at the next update
+  // Per bead, this update (Bullet frame and units): centre, home tile (-1: out of play).
+  std::vector<btVector3> centre;
+  std::vector<int> home;
+  std::vector<std::uint8_t> outOfPlay;  ///< 1 = retired or out of reach
   std::unique_ptr<btCylinderShapeZ> discShape;
   std::unique_ptr<btCollisionObject> disc;
+  btVector3 discMin{0, 0, 0}, discMax{0, 0, 0};  ///< the pan's AABB this update
 
   Impl(double s, BroadphaseKind k) : scale(s), kind(k) {}
   ~Impl() { clearWorld(); }
@@ -234,62 +274,255 @@ struct BulletBroadphase::Impl {
   btVector3 toBullet(const Eigen::Vector3d& v) const {
     return btVector3(v.x() * scale, v.y() * scale, v.z() * scale);
   }
-  void removeBead(std::size_t i) {
-    if (!beads[i]) return;
-    broadphase->destroyProxy(beads[i], &dispatcher);
-    beads[i] = nullptr;
-  }
   void clearWorld() {
     if (!world) return;
-    // Destroying a proxy scans the whole pair cache for its pairs, so destroying N of them costs
-    // N times the cache (minutes at 100 000 beads). The cache is emptied first (Bullet's pair by
-    // pair from the back, each removal a hash lookup).
-    if (sweepPairs) {
-      sweepPairs->pairs.clear();
-    } else {
-      btOverlappingPairCache* cache = broadphase->getOverlappingPairCache();
-      for (int k = cache->getNumOverlappingPairs() - 1; k >= 0; --k) {
-        const btBroadphasePair& pair = cache->getOverlappingPairArray()[k];
-        cache->removeOverlappingPair(pair.m_pProxy0, pair.m_pProxy1, &dispatcher);
+    for (auto& tile : tiles) {
+      Tile& t = *tile;
+      // Destroying a proxy scans the whole pair cache for its pairs, so destroying N of them
+      // costs N times the cache (minutes at 100 000 beads). The cache is emptied first
+      // (Bullet's pair by pair from the back, each removal a hash lookup).
+      if (t.sweepPairs) {
+        t.sweepPairs->pairs.clear();
+      } else {
+        btOverlappingPairCache* cache = t.broadphase->getOverlappingPairCache();
+        for (int k = cache->getNumOverlappingPairs() - 1; k >= 0; --k) {
+          const btBroadphasePair& pair = cache->getOverlappingPairArray()[k];
+          cache->removeOverlappingPair(pair.m_pProxy0, pair.m_pProxy1, &dispatcher);
+        }
       }
-    }
-    if (disc) world->removeCollisionObject(disc.get());
-    if (kind == BroadphaseKind::DynamicTree)
-      for (std::size_t i = 0; i < beads.size(); ++i) removeBead(i);  // each proxy its own block
-    else
+      if (kind == BroadphaseKind::DynamicTree)
+        for (const Tile::Member& b : t.members)  // each its own block
+          t.broadphase->destroyProxy(b.proxy, &dispatcher);
       // The sweep and prune keeps its handles in one array, freed with it; removing them one by
       // one would move each one's edges past all the others' (O(N^2)).
-      std::fill(beads.begin(), beads.end(), nullptr);
+    }
+    if (disc) world->removeCollisionObject(disc.get());
     world.reset();
-    broadphase.reset();
-    sweepPairs.reset();
+    tiles.clear();
   }
   bool insideBounds(const btVector3& mn, const btVector3& mx) const {
     for (int a = 0; a < 3; ++a)
       if (mn[a] < boundsMin[a] || mx[a] > boundsMax[a]) return false;
     return true;
   }
-  /// (Re)creates the broadphase for `count` objects inside [mn, mx] (Bullet units).
-  void makeWorld(btVector3 mn, btVector3 mx, int count) {
+
+  /// Cuts at the quantiles of the beads' coordinate on one axis into at most `parts` intervals,
+  /// none narrower than minWidth (Bullet units).
+  std::vector<double> quantileCuts(int axis, int parts, double minWidth) const {
+    std::vector<double> x;
+    for (std::size_t i = 0; i < centre.size(); ++i)
+      if (!outOfPlay[i]) x.push_back(centre[i][axis]);
+    std::vector<double> cuts;
+    if (parts <= 1 || x.size() < 2) return cuts;
+    std::sort(x.begin(), x.end());
+    for (int k = 1; k < parts; ++k) {
+      const double c = x[x.size() * static_cast<std::size_t>(k) / static_cast<std::size_t>(parts)];
+      if (c - x.front() < 0.5 * minWidth || x.back() - c < 0.5 * minWidth) continue;
+      if (!cuts.empty() && c - cuts.back() < minWidth) continue;
+      cuts.push_back(c);
+    }
+    return cuts;
+  }
+
+  /// The tile count for `active` beads: tilesWanted, or (0) one per thread and one per
+  /// kBeadsPerTile beads, whichever is more.
+  int tileCount(std::size_t active) const {
+    if (kind == BroadphaseKind::DynamicTree) return 1;
+    if (tilesWanted > 0) return tilesWanted;
+    int bySize = static_cast<int>(std::min<std::size_t>(active / kBeadsPerTile, kMaxTiles));
+    if (bySize > 3) bySize &= ~1;  // even, so that the grid can be near square (no 13 x 1)
+    return std::max(std::max(threads, bySize), 1);
+  }
+
+  /// (Re)makes the tiles around the beads' centres (this update's), inside [mn, mx] (Bullet
+  /// units); `reach` is the ghost reach of a new member.
+  void makeWorld(btVector3 mn, btVector3 mx, double reach, double keep) {
     clearWorld();
     const btVector3 extent = mx - mn;
     const double pad = std::max(0.5 * extent.length(), 10.0);  // 10 Bullet units = 0.1 m
     boundsMin = mn - btVector3(pad, pad, pad);
     boundsMax = mx + btVector3(pad, pad, pad);
-    // Handles are preallocated (about 130 bytes each, plus 48 bytes of edges): room for an
-    // eighth more objects than now, beyond that the broadphase is made again.
-    capacity = std::max(count + count / 8 + 16, 1024);
-    if (kind == BroadphaseKind::SweepAndPrune) {
-      // No ray-cast accelerator: by default the sweep and prune keeps a second broadphase (a
-      // dynamic AABB tree) in step with every proxy for ray tests, which nothing here makes.
-      sweepPairs = std::make_unique<SweepPairCache>();
-      broadphase = std::make_unique<BulkSweepAndPrune>(
-          boundsMin, boundsMax, capacity, sweepPairs.get(), /*disableRaycastAccelerator=*/true);
-    } else {
-      broadphase = std::make_unique<btDbvtBroadphase>();
+    std::size_t active = 0;
+    btVector3 lo(HUGE_VAL, HUGE_VAL, HUGE_VAL), hi(-HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
+    for (std::size_t i = 0; i < centre.size(); ++i) {
+      if (outOfPlay[i]) continue;
+      ++active;
+      lo.setMin(centre[i]);
+      hi.setMax(centre[i]);
     }
-    world = std::make_unique<btCollisionWorld>(&dispatcher, broadphase.get(), &configuration);
-    if (disc) world->addCollisionObject(disc.get());
+    // The cut axes: the beds's two longest; the tile grid as near square as the count allows.
+    double spread[3];
+    for (int a = 0; a < 3; ++a) spread[a] = active > 0 ? hi[a] - lo[a] : 0.0;
+    int order[3] = {0, 1, 2};
+    std::sort(order, order + 3, [&](int a, int b) { return spread[a] > spread[b]; });
+    cutAxis[0] = order[0];
+    cutAxis[1] = order[1];
+    const int count = tileCount(active);
+    int parts0 = count, parts1 = 1;
+    double best = HUGE_VAL;
+    for (int p0 = 1; p0 <= count; ++p0) {
+      if (count % p0 != 0) continue;
+      const int p1 = count / p0;
+      const double a = std::max(spread[order[0]] / p0, 1e-9),
+                   b = std::max(spread[order[1]] / p1, 1e-9);
+      const double skew = std::abs(std::log(a / b));
+      if (skew < best) best = skew, parts0 = p0, parts1 = p1;
+    }
+    const double minWidth = keep;  // no tile narrower than a ghost band
+    const std::vector<double> cuts0 = quantileCuts(cutAxis[0], parts0, minWidth);
+    const std::vector<double> cuts1 = quantileCuts(cutAxis[1], parts1, minWidth);
+    const std::size_t n0 = cuts0.size() + 1, n1 = cuts1.size() + 1;
+    if (disc) discShape->getAabb(disc->getWorldTransform(), discMin, discMax);
+    for (std::size_t a = 0; a < n0; ++a)
+      for (std::size_t b = 0; b < n1; ++b) {
+        auto tile = std::make_unique<Tile>();
+        Tile& t = *tile;
+        t.lo[0] = a > 0 ? cuts0[a - 1] : -HUGE_VAL;
+        t.hi[0] = a + 1 < n0 ? cuts0[a] : HUGE_VAL;
+        t.lo[1] = b > 0 ? cuts1[b - 1] : -HUGE_VAL;
+        t.hi[1] = b + 1 < n1 ? cuts1[b] : HUGE_VAL;
+        if (kind == BroadphaseKind::SweepAndPrune) {
+          int members = 0;
+          for (std::size_t i = 0; i < centre.size(); ++i)
+            if (!outOfPlay[i] && t.gap(centre[i], cutAxis) <= reach) ++members;
+          // Handles are preallocated (about 130 bytes each, plus 48 bytes of edges): room for a
+          // quarter more than now (an eighth for one tile), beyond that the tiles are re-made.
+          const int room = n0 * n1 == 1 ? members / 8 : members / 4;
+          t.capacity = std::max(members + room + 16, 1024);
+          // No ray-cast accelerator: by default the sweep and prune keeps a second broadphase (a
+          // dynamic AABB tree) in step with every proxy for ray tests, which nothing here makes.
+          t.sweepPairs = std::make_unique<SweepPairCache>();
+          t.broadphase = std::make_unique<BulkSweepAndPrune>(boundsMin, boundsMax, t.capacity,
+                                                             t.sweepPairs.get(),
+                                                             /*disableRaycastAccelerator=*/true);
+        } else {
+          t.broadphase = std::make_unique<btDbvtBroadphase>();
+        }
+        tiles.push_back(std::move(tile));
+      }
+    world =
+        std::make_unique<btCollisionWorld>(&dispatcher, tiles[0]->broadphase.get(), &configuration);
+    if (disc) {
+      world->addCollisionObject(disc.get());
+      btBroadphaseProxy* proxy = disc->getBroadphaseHandle();
+      tiles[0]->disc = proxy;
+      for (std::size_t k = 1; k < tiles.size(); ++k)
+        tiles[k]->disc = tiles[k]->broadphase->createProxy(
+            discMin, discMax, CYLINDER_SHAPE_PROXYTYPE, disc.get(), proxy->m_collisionFilterGroup,
+            proxy->m_collisionFilterMask, &dispatcher);
+    }
+    recut = false;
+    imbalanceAtCut = 0.0;  // set from the first update's home counts
+  }
+
+  /// The tile whose region holds point c.
+  int homeOf(const btVector3& c) const {
+    for (std::size_t k = 0; k < tiles.size(); ++k) {
+      const Tile& t = *tiles[k];
+      bool inside = true;
+      for (int a = 0; a < 2 && inside; ++a) {
+        const double x = c[cutAxis[a]];
+        inside = x >= t.lo[a] && x < t.hi[a];
+      }
+      if (inside) return static_cast<int>(k);
+    }
+    return 0;  // not reached: the regions tile the plane
+  }
+
+  /// Brings tile k's proxies to this update's beads and reads out the pairs it owns.
+  void updateTile(std::size_t k, const std::vector<double>& radius, double margin, double reach,
+                  double keep, PairTest test, const std::vector<Eigen::Vector3d>& position) {
+    Tile& t = *tiles[k];
+    btBroadphaseInterface* bp = t.broadphase.get();
+    const std::size_t n = centre.size();
+    if (t.disc) bp->setAabb(t.disc, discMin, discMax, &dispatcher);
+    std::vector<BulkSweepAndPrune::NewProxy> fresh;
+    std::vector<std::uint32_t> freshBead;
+    t.homes = 0;
+    // One pass over the beads and, in step, the member list (both by increasing bead): members
+    // retired or beyond the keep distance leave, the others get their boxes, beads within reach
+    // that are not members yet are collected. Kept members are compacted in place.
+    std::size_t read = 0, write = 0;
+    const std::size_t held = t.members.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool member = read < held && t.members[read].bead == i;
+      btBroadphaseProxy* proxy = member ? t.members[read++].proxy : nullptr;
+      if (outOfPlay[i]) {  // a retired bead leaves the broadphase for good
+        if (proxy) bp->destroyProxy(proxy, &dispatcher);
+        continue;
+      }
+      t.homes += home[i] == static_cast<int>(k) ? 1 : 0;
+      const double d = t.gap(centre[i], cutAxis);
+      const double half = (radius[i] + margin) * scale;
+      const btVector3 extent(half, half, half);
+      if (proxy) {
+        if (d > keep) {
+          bp->destroyProxy(proxy, &dispatcher);
+        } else {
+          bp->setAabb(proxy, centre[i] - extent, centre[i] + extent, &dispatcher);
+          t.members[write++] = {static_cast<std::uint32_t>(i), proxy};
+        }
+      } else if (d <= reach) {
+        fresh.push_back({centre[i] - extent, centre[i] + extent, beadTag(i)});
+        freshBead.push_back(static_cast<std::uint32_t>(i));
+      }
+    }
+    for (; read < held; ++read)  // members past the last bead (the bead count fell)
+      bp->destroyProxy(t.members[read].proxy, &dispatcher);
+    t.members.resize(write);
+    if (t.capacity > 0 && static_cast<int>(write + fresh.size()) + 2 > t.capacity) {
+      t.full = true;  // the tiles are made again
+      return;
+    }
+    // Many new beads (the first build, tiles made again) go into the sweep and prune at once; a
+    // few (beads added later, beads moving into reach) one by one.
+    std::vector<btBroadphaseProxy*> handles;
+    if (t.sweepPairs && fresh.size() >= kBulkInsertion) {
+      handles = static_cast<BulkSweepAndPrune*>(bp)->addBulk(fresh);
+    } else {
+      handles.reserve(fresh.size());
+      for (const BulkSweepAndPrune::NewProxy& f : fresh)
+        handles.push_back(bp->createProxy(f.min, f.max, SPHERE_SHAPE_PROXYTYPE, f.owner,
+                                          btBroadphaseProxy::DefaultFilter,
+                                          btBroadphaseProxy::AllFilter, &dispatcher));
+    }
+    for (std::size_t f = 0; f < handles.size(); ++f)
+      t.members.push_back({freshBead[f], handles[f]});
+    std::inplace_merge(
+        t.members.begin(), t.members.begin() + static_cast<long>(write), t.members.end(),
+        [](const Tile::Member& a, const Tile::Member& b) { return a.bead < b.bead; });
+    bp->calculateOverlappingPairs(&dispatcher);
+
+    // Read-out: a pair is this tile's if its lower bead lives here, a pan pair if its bead does.
+    t.pairs.clear();
+    t.discBeads.clear();
+    t.beadBead = 0;
+    const int self = static_cast<int>(k);
+    auto take = [&](const btBroadphaseProxy* p, const btBroadphaseProxy* q) {
+      int i = indexOf(p), j = indexOf(q);
+      if (i == kDiscIndex || j == kDiscIndex) {
+        const std::size_t bead = static_cast<std::size_t>(i == kDiscIndex ? j : i);
+        if (!outOfPlay[bead] && home[bead] == self) t.discBeads.push_back(static_cast<int>(bead));
+        return;
+      }
+      if (i > j) std::swap(i, j);
+      const std::size_t a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+      if (outOfPlay[a] || outOfPlay[b] || home[a] != self) return;
+      ++t.beadBead;
+      if (test == PairTest::Spheres) {
+        const double cut = radius[a] + radius[b] + 2.0 * margin;
+        if ((position[a] - position[b]).squaredNorm() >= cut * cut) return;
+      }
+      t.pairs.emplace_back(i, j);
+    };
+    if (t.sweepPairs) {
+      const auto* sap = static_cast<const BulkSweepAndPrune*>(bp);
+      t.sweepPairs->pairs.forEach(
+          [&](std::uint32_t a, std::uint32_t b) { take(sap->proxyOf(a), sap->proxyOf(b)); });
+    } else {
+      const btBroadphasePairArray& pairs = bp->getOverlappingPairCache()->getOverlappingPairArray();
+      for (int p = 0; p < pairs.size(); ++p) take(pairs[p].m_pProxy0, pairs[p].m_pProxy1);
+    }
   }
 };
 
@@ -302,7 +535,7 @@ BulletBroadphase::~BulletBroadphase() = default;
 
 void BulletBroadphase::setDisc(const DiscSpec& spec) {
   Impl& m = *impl_;
-  if (m.disc && m.world) m.world->removeCollisionObject(m.disc.get());
+  m.clearWorld();  // the bounds include the pan: made again at the next update
   const double outer = (spec.radius + 2.0 * spec.lipRadius) * m.scale;
   const double halfDepth = 0.5 * (spec.depth + spec.lipRadius) * m.scale;
   m.discShape = std::make_unique<btCylinderShapeZ>(btVector3(outer, outer, halfDepth));
@@ -314,7 +547,6 @@ void BulletBroadphase::setDisc(const DiscSpec& spec) {
   m.disc->setActivationState(DISABLE_DEACTIVATION);
   DiscGeometry geometry(spec);
   setDiscPose(geometry.bodyRotation(), spec.origin);
-  m.clearWorld();  // the bounds include the pan: made again at the next update
 }
 
 void BulletBroadphase::setDiscPose(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& origin) {
@@ -334,17 +566,40 @@ void BulletBroadphase::setFrame(const Eigen::Matrix3d& rotation, const Eigen::Ve
   m.placeDisc();
 }
 
+void BulletBroadphase::setTiles(int tiles) {
+  if (tiles < 0 || tiles > kMaxTiles)
+    throw std::invalid_argument("broadphase tiles must be in [0, " + std::to_string(kMaxTiles) +
+                                "]");
+  impl_->tilesWanted = tiles;
+  impl_->recut = true;
+}
+
+void BulletBroadphase::setParallelFor(int threads, ParallelFor parallelFor) {
+  impl_->threads = std::max(threads, 1);
+  impl_->parallelFor = std::move(parallelFor);
+  impl_->recut = true;
+}
+
+int BulletBroadphase::tileCount() const { return static_cast<int>(impl_->tiles.size()); }
+
 void BulletBroadphase::permute(const std::vector<int>& newOfOld) {
   Impl& m = *impl_;
-  std::vector<btBroadphaseProxy*> beads(std::max(m.beads.size(), newOfOld.size()), nullptr);
-  for (std::size_t i = 0; i < m.beads.size() && i < newOfOld.size(); ++i) {
-    btBroadphaseProxy* proxy = m.beads[i];
-    if (!proxy) continue;
-    const std::size_t k = static_cast<std::size_t>(newOfOld[i]);
-    proxy->m_clientObject = Impl::beadTag(k);
-    beads[k] = proxy;
+  for (auto& tile : m.tiles) {
+    std::vector<Tile::Member>& members = tile->members;
+    std::size_t write = 0;
+    for (const Tile::Member& b : members) {
+      if (b.bead >= newOfOld.size()) {  // not renumbered: gone
+        tile->broadphase->destroyProxy(b.proxy, &m.dispatcher);
+        continue;
+      }
+      const std::size_t k = static_cast<std::size_t>(newOfOld[b.bead]);
+      b.proxy->m_clientObject = Impl::beadTag(k);
+      members[write++] = {static_cast<std::uint32_t>(k), b.proxy};
+    }
+    members.resize(write);
+    std::sort(members.begin(), members.end(),
+              [](const Tile::Member& a, const Tile::Member& b) { return a.bead < b.bead; });
   }
-  m.beads.swap(beads);
 }
 
 void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
@@ -354,7 +609,6 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
                               std::vector<int>& discBeads, PairTest test) {
   Impl& m = *impl_;
   const std::size_t n = position.size();
-  if (m.beads.size() < n) m.beads.resize(n, nullptr);
   // A bead thrown absurdly far in this step (a blow-up: it has left the pan and is retired at the
   // end of the step) would stretch the bounds past what Bullet can quantise (infinite once
   // padded). Like a retired bead, it takes no part.
@@ -365,94 +619,90 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
     if (!out[i] && !(position[i].allFinite() && position[i].cwiseAbs().maxCoeff() <= kReach))
       out[i] = 1;
 
-  // Bounds of everything that takes part; a broadphase that no longer holds them is re-made.
+  // Bounds of everything that takes part; tiles that no longer hold them are re-made.
   btVector3 mn(1e300, 1e300, 1e300), mx(-1e300, -1e300, -1e300);
-  btVector3 discMin(0, 0, 0), discMax(0, 0, 0);
   if (m.disc) {
     // The exact AABB of the pan's cylinder (axisymmetric, so spinning does not change it);
     // Bullet's own getAabb would be a box-rotated estimate.
-    m.discShape->getAabb(m.disc->getWorldTransform(), discMin, discMax);
-    mn.setMin(discMin);
-    mx.setMax(discMax);
+    m.discShape->getAabb(m.disc->getWorldTransform(), m.discMin, m.discMax);
+    mn.setMin(m.discMin);
+    mx.setMax(m.discMax);
   }
+  m.centre.resize(n);
+  double radiusMax = 0.0;
   int active = m.disc ? 1 : 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (out[i]) continue;
     const btVector3 c = m.pointToBullet(position[i]);
+    m.centre[i] = c;
     const double h = (radius[i] + margin) * m.scale;
     mn.setMin(c - btVector3(h, h, h));
     mx.setMax(c + btVector3(h, h, h));
+    radiusMax = std::max(radiusMax, radius[i]);
     ++active;
   }
-  if (!m.world || static_cast<int>(n) + 1 > m.capacity || (active > 0 && !m.insideBounds(mn, mx)))
-    m.makeWorld(mn, mx, static_cast<int>(n) + 1);
+  // Ghost reach: a pair within r_i + r_j + 2 margin of a bead living in a tile has both beads in
+  // it (with a rounding allowance); a ghost leaves a tile only past 1.5 times the reach.
+  const double reach = 2.0 * (radiusMax + margin) * m.scale * (1.0 + 1e-9) + 1e-9;
+  const double keep = 1.5 * reach;
+  if (!m.world || m.recut || (active > 0 && !m.insideBounds(mn, mx)))
+    m.makeWorld(mn, mx, reach, keep);
 
-  btDispatcher* dispatcher = &m.dispatcher;
-  btBroadphaseInterface* bp = m.broadphase.get();
-  if (m.disc) bp->setAabb(m.disc->getBroadphaseHandle(), discMin, discMax, dispatcher);
-  // Many new beads (the first build, a broadphase made again) go into the sweep and prune at
-  // once; a few (beads added later) one by one.
-  if (m.kind == BroadphaseKind::SweepAndPrune) {
-    std::vector<BulkSweepAndPrune::NewProxy> fresh;
-    std::vector<std::size_t> freshBead;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (out[i] || m.beads[i]) continue;
-      const btVector3 centre = m.pointToBullet(position[i]);
-      const double half = (radius[i] + margin) * m.scale;
-      const btVector3 extent(half, half, half);
-      fresh.push_back({centre - extent, centre + extent, Impl::beadTag(i)});
-      freshBead.push_back(i);
-    }
-    if (fresh.size() >= kBulkInsertion) {
-      const std::vector<btBroadphaseProxy*> handles =
-          static_cast<BulkSweepAndPrune*>(bp)->addBulk(fresh);
-      for (std::size_t k = 0; k < handles.size(); ++k) m.beads[freshBead[k]] = handles[k];
-    }
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (out[i]) {  // a retired bead leaves the broadphase for good
-      m.removeBead(i);
-      continue;
-    }
-    const btVector3 centre = m.pointToBullet(position[i]);
-    const double half = (radius[i] + margin) * m.scale;
-    const btVector3 extent(half, half, half);
-    if (!m.beads[i])
-      m.beads[i] = bp->createProxy(centre - extent, centre + extent, SPHERE_SHAPE_PROXYTYPE,
-                                   Impl::beadTag(i), btBroadphaseProxy::DefaultFilter,
-                                   btBroadphaseProxy::AllFilter, dispatcher);
-    else
-      bp->setAabb(m.beads[i], centre - extent, centre + extent, dispatcher);
-  }
-  bp->calculateOverlappingPairs(dispatcher);
-
+  // Tile 0 writes its pairs into the caller's arrays (no copy, and one tile adds no memory);
+  // the other tiles' are appended after the parallel phase.
   beadPairs.clear();
   discBeads.clear();
-  std::size_t beadBead = 0;
-  auto take = [&](const btBroadphaseProxy* a, const btBroadphaseProxy* b) {
-    int i = m.indexOf(a), j = m.indexOf(b);
-    if (i == kDiscIndex || j == kDiscIndex) {
-      const int bead = i == kDiscIndex ? j : i;
-      if (!out[static_cast<std::size_t>(bead)]) discBeads.push_back(bead);
-      return;
-    }
-    if (out[static_cast<std::size_t>(i)] || out[static_cast<std::size_t>(j)]) return;
-    ++beadBead;
-    if (test == PairTest::Spheres) {
-      const std::size_t a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
-      const double cut = radius[a] + radius[b] + 2.0 * margin;
-      if ((position[a] - position[b]).squaredNorm() >= cut * cut) return;
-    }
-    if (i > j) std::swap(i, j);
-    beadPairs.emplace_back(i, j);
-  };
-  if (m.sweepPairs) {
-    const auto* sap = static_cast<const BulkSweepAndPrune*>(bp);
-    m.sweepPairs->pairs.forEach(
-        [&](std::uint32_t a, std::uint32_t b) { take(sap->proxyOf(a), sap->proxyOf(b)); });
-  } else {
-    const btBroadphasePairArray& pairs = bp->getOverlappingPairCache()->getOverlappingPairArray();
-    for (int k = 0; k < pairs.size(); ++k) take(pairs[k].m_pProxy0, pairs[k].m_pProxy1);
+  m.tiles.front()->pairs.swap(beadPairs);
+  m.tiles.front()->discBeads.swap(discBeads);
+  for (int attempt = 0;; ++attempt) {
+    m.home.assign(n, -1);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!out[i]) m.home[i] = m.homeOf(m.centre[i]);
+    auto job = [&](int k) {
+      m.updateTile(static_cast<std::size_t>(k), radius, margin, reach, keep, test, position);
+    };
+    const int count = static_cast<int>(m.tiles.size());
+    if (m.parallelFor && count > 1)
+      m.parallelFor(count, job);
+    else
+      for (int k = 0; k < count; ++k) job(k);
+    bool full = false;
+    for (const auto& t : m.tiles) full = full || t->full;
+    if (!full) break;
+    if (attempt > 0) throw std::logic_error("broadphase: tiles made again are still full");
+    m.tiles.front()->pairs.swap(beadPairs);
+    m.tiles.front()->discBeads.swap(discBeads);
+    m.makeWorld(mn, mx, reach, keep);
+    m.tiles.front()->pairs.swap(beadPairs);
+    m.tiles.front()->discBeads.swap(discBeads);
+  }
+  m.tiles.front()->pairs.swap(beadPairs);
+  m.tiles.front()->discBeads.swap(discBeads);
+
+  std::size_t pairs = 0, pan = 0, beadBead = 0, homes = 0, busiest = 0;
+  for (const auto& t : m.tiles) {
+    pairs += t->pairs.size();
+    pan += t->discBeads.size();
+    beadBead += t->beadBead;
+    homes += t->homes;
+    busiest = std::max(busiest, t->homes);
+  }
+  beadPairs.reserve(beadPairs.size() + pairs);
+  discBeads.reserve(discBeads.size() + pan);
+  for (std::size_t k = 1; k < m.tiles.size(); ++k) {
+    const Tile& t = *m.tiles[k];
+    beadPairs.insert(beadPairs.end(), t.pairs.begin(), t.pairs.end());
+    discBeads.insert(discBeads.end(), t.discBeads.begin(), t.discBeads.end());
+  }
+  // The bed moves across the tiles (it turns with the pan in the pan's frame): when the busiest
+  // tile's share of the beads has grown by a fifth since the cut, the tiles are cut again.
+  if (m.tiles.size() > 1 && homes > 0) {
+    const double mean = static_cast<double>(homes) / static_cast<double>(m.tiles.size());
+    const double imbalance = static_cast<double>(busiest) / mean;
+    if (m.imbalanceAtCut == 0.0)
+      m.imbalanceAtCut = imbalance;
+    else if (static_cast<double>(busiest) > 1.2 * m.imbalanceAtCut * mean + 64.0)
+      m.recut = true;
   }
   ++stats_.updates;
   stats_.cachePairs = beadBead;

@@ -19,9 +19,21 @@
 //  - Objects never deactivate (DISABLE_DEACTIVATION), so no AABB stops being updated.
 //  - The cache may keep stale pairs (it cleans a fraction per update); the caller filters every
 //    candidate by exact distance, so the cache only needs to be a superset.
+//  - Tiles: the sweep and prune's cost per bead grows with the density of edges along each axis,
+//    which grows as N^(2/3) in a larger pan (53 % of a step at 100 000 beads), and one instance
+//    runs on one thread. Space is therefore cut, on the bed's two longest axes, into a grid of
+//    tiles at the quantiles of the beads' centres, each with a sweep and prune of its own
+//    holding the beads of its region and the ghosts within the reach w = 2 (r_max + margin) of
+//    it (and the pan). A pair closer than r_i + r_j + 2 margin then has both beads in the tile
+//    where its lower-numbered bead lives, and is reported by that tile alone: the pairs are
+//    exactly those of one sweep and prune, so the results do not depend on the tiling. A ghost
+//    leaves a tile only past 1.5 w (hysteresis), and the tiles are cut again when one of them
+//    outgrows its handles or the bed drifts across them. Tiles are updated in parallel.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -47,6 +59,12 @@ struct BroadphaseStats {
 
 class BulletBroadphase {
  public:
+  /// Runs body(k) for k = 0 .. count - 1, in any order and on any threads.
+  using ParallelFor = std::function<void(int count, const std::function<void(int)>& body)>;
+  static constexpr int kMaxTiles = 64;
+  /// With tiles = 0, a tile per this many beads (measured with bench_scaling --tiles).
+  static constexpr std::size_t kBeadsPerTile = 6000;
+
   /// scale: Bullet units per metre.
   explicit BulletBroadphase(double scale = 100.0,
                             BroadphaseKind kind = BroadphaseKind::SweepAndPrune);
@@ -71,6 +89,15 @@ class BulletBroadphase {
               const std::vector<std::uint8_t>& lost, double margin,
               std::vector<std::pair<int, int>>& beadPairs, std::vector<int>& discBeads,
               PairTest test = PairTest::Boxes);
+
+  /// The sweep and prune's tile count: 1 .. kMaxTiles, or 0 (the default) for the larger of the
+  /// thread count and one per kBeadsPerTile beads. Beds too small for the grid get fewer tiles.
+  /// The dynamic tree always has one. Takes effect at the next update.
+  void setTiles(int tiles);
+  /// How tiles are updated in parallel, on `threads` threads (by default one after another).
+  void setParallelFor(int threads, ParallelFor parallelFor);
+  /// Tiles in use (0 before the first update).
+  int tileCount() const;
 
   /// Renumbers the beads (bead i becomes newOfOld[i]); their proxies stay where they are.
   void permute(const std::vector<int>& newOfOld);

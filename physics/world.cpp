@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <istream>
 #include <limits>
 #include <ostream>
@@ -36,6 +37,18 @@ World::World(const MaterialSet& materials, const WorldSettings& settings)
   if (settings_.forceBlockLevels < 0 || settings_.forceBlockLevels > 7)
     throw std::invalid_argument("force block levels must be in [0, 7]");
   if (settings_.reorderInterval < 0) throw std::invalid_argument("reorder interval must be >= 0");
+  broadphase_->setTiles(settings_.broadphaseTiles);
+  broadphase_->setParallelFor(pool_->size(),
+                              [this](int count, const std::function<void(int)>& body) {
+                                // Tile k on thread k mod T, so that each tile's sweep and prune
+                                // stays in one cache.
+                                const int threads = pool_->size();
+                                pool_->run(
+                                    [&](int t) {
+                                      for (int k = t; k < count; k += threads) body(k);
+                                    },
+                                    std::min(threads, count));
+                              });
   // Only epsd2's rolling spring is contact state; edem and cdt keep the tangential spring alone.
   neighbors_.history.withRollingTorque = settings_.rollingModel == rolling::Model::Epsd2;
   wallHistory_.withRollingTorque = neighbors_.history.withRollingTorque;
@@ -71,6 +84,8 @@ int World::addPlane(const PlaneWall& plane) {
 }
 
 void World::invalidateNeighbors() { neighborsStale_ = true; }
+
+int World::broadphaseTiles() const { return broadphase_->tileCount(); }
 
 void World::markDiscBeads() {
   discBead_.assign(particles_.size(), 0);

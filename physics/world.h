@@ -51,6 +51,10 @@ struct WorldSettings {
   /// frame is 2-6 % faster at FD 5 % (4 306 beads), the pan frame 7 % faster at 20 000 beads.
   /// Auto takes the pan frame from kPanFrameBeads beads on.
   BroadphaseFrame broadphaseFrame = BroadphaseFrame::Auto;
+  /// Sweep-and-prune tiles, updated in parallel (broadphase_bullet.h); 0 = the larger of the
+  /// thread count and one per BulletBroadphase::kBeadsPerTile beads. The pairs, and so the
+  /// results, do not depend on it.
+  int broadphaseTiles = 0;
   int threads = 1;  ///< worker threads for forces and integration (results do not depend on it)
   /// 2^forceBlockLevels spatial blocks fix each bead's force summation order (force_blocks.h);
   /// the results depend on it (in the last bits), not on `threads`. Teams larger than the block
@@ -101,6 +105,8 @@ class World {
   void advance(double duration);
 
   double time() const { return diag_.time; }
+  /// Sweep-and-prune tiles in use (WorldSettings::broadphaseTiles; 0 before the first build).
+  int broadphaseTiles() const;
   const StepDiagnostics& diagnostics() const { return diag_; }
   const NeighborList& neighbors() const { return neighbors_; }
   /// Forces the neighbour list to be rebuilt now (e.g. after moving beads by hand).

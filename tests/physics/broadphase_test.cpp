@@ -6,6 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <iterator>
+#include <memory>
+#include <numeric>
 #include <random>
 #include <set>
 #include <utility>
@@ -14,6 +18,7 @@
 #include "physics/broadphase_bullet.h"
 #include "physics/disc_setup.h"
 #include "physics/neighbor_list.h"
+#include "physics/thread_pool.h"
 #include "physics/world.h"
 #include "physics_test_util.h"
 
@@ -192,6 +197,97 @@ TEST(Broadphase, BulkInsertionFindsTheSamePairsAsOneByOne) {
     x[i] += Eigen::Vector3d(move(rng), move(rng), move(rng));
   bulk.update(x, r, lost, margin, pairs, discBeads);
   EXPECT_EQ(missing(bruteForcePairs(x, r, 2.0 * margin), PairSet(pairs.begin(), pairs.end())), 0u);
+}
+
+// Tiles (broadphase_bullet.h) change how the pairs are found, never which: each tile's sweep and
+// prune holds its beads and the ghosts within reach, and a pair is reported by the tile of its
+// lower bead alone. Over rounds of random moves (beads crossing tiles and ghost bands), retired
+// beads, beads added, a renumbering and a drift of the whole cloud, 2, 4 (on two threads) and 6
+// tiles report exactly the pairs and pan beads of one sweep and prune, each pair once.
+TEST(Broadphase, TilesFindExactlyThePairsOfOneSweepAndPrune) {
+  Packing p = densePacking(21);
+  for (auto& x : p.position) x.x() *= 2.0;  // a slab 144 mm long, 72 mm wide and high
+  const double margin = 1e-3;
+  DiscSpec spec;  // a pan that holds most of the beads, not all
+  spec.radius = 0.05;
+  spec.depth = 0.05;
+  spec.inclination = 0.6;
+  spec.origin = Eigen::Vector3d(0.07, 0.036, -0.01);
+  ThreadPool pool(2);
+  auto parallel = [&](int count, const std::function<void(int)>& body) {
+    pool.run([&](int t) {
+      for (int k = t; k < count; k += 2) body(k);
+    });
+  };
+  const std::vector<int> tileCounts{1, 2, 4, 6};
+  std::vector<std::unique_ptr<BulletBroadphase>> bps;
+  for (int tiles : tileCounts) {
+    bps.push_back(std::make_unique<BulletBroadphase>());
+    bps.back()->setDisc(spec);
+    bps.back()->setTiles(tiles);
+    if (tiles == 4) bps.back()->setParallelFor(2, parallel);
+  }
+  std::vector<std::uint8_t> lost(p.position.size(), 0);
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> move(-1.5e-3, 1.5e-3);
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> discBeads;
+  for (int round = 0; round < 12; ++round) {
+    if (round == 3)
+      for (std::size_t i = 0; i < lost.size(); i += 20) lost[i] = 1;
+    if (round == 5) {  // 200 beads added, spread through the slab
+      const Packing more = densePacking(22);
+      for (std::size_t i = 0; i < 2000; i += 10) {
+        p.position.push_back(more.position[i] + Eigen::Vector3d(0.5 * more.position[i].x(), 0, 0));
+        p.radius.push_back(more.radius[i]);
+        lost.push_back(0);
+      }
+    }
+    if (round == 7) {  // renumbered, as the World's spatial re-sort does
+      std::vector<int> newOfOld(p.position.size());
+      std::iota(newOfOld.begin(), newOfOld.end(), 0);
+      std::shuffle(newOfOld.begin(), newOfOld.end(), rng);
+      Packing q = p;
+      std::vector<std::uint8_t> l = lost;
+      for (std::size_t i = 0; i < newOfOld.size(); ++i) {
+        const std::size_t k = static_cast<std::size_t>(newOfOld[i]);
+        q.position[k] = p.position[i];
+        q.radius[k] = p.radius[i];
+        l[k] = lost[i];
+      }
+      p = q;
+      lost = l;
+      for (auto& bp : bps) bp->permute(newOfOld);
+    }
+    if (round == 9)  // the cloud drifts a quarter of its length: the tiles are cut again
+      for (auto& x : p.position) x.x() += 0.036;
+    for (auto& x : p.position) x += Eigen::Vector3d(move(rng), move(rng), move(rng));
+
+    PairSet want = bruteForcePairs(p.position, p.radius, 2.0 * margin);
+    for (auto it = want.begin(); it != want.end();)
+      it = lost[static_cast<std::size_t>(it->first)] || lost[static_cast<std::size_t>(it->second)]
+               ? want.erase(it)
+               : std::next(it);
+    std::set<int> wantDisc;
+    for (std::size_t k = 0; k < bps.size(); ++k) {
+      bps[k]->update(p.position, p.radius, lost, margin, pairs, discBeads, PairTest::Spheres);
+      const PairSet got(pairs.begin(), pairs.end());
+      EXPECT_EQ(got.size(), pairs.size()) << tileCounts[k] << " tiles, round " << round;
+      EXPECT_EQ(got, want) << tileCounts[k] << " tiles, round " << round;
+      std::vector<int> sortedDisc = discBeads;
+      std::sort(sortedDisc.begin(), sortedDisc.end());
+      EXPECT_TRUE(std::adjacent_find(sortedDisc.begin(), sortedDisc.end()) == sortedDisc.end());
+      const std::set<int> disc(sortedDisc.begin(), sortedDisc.end());
+      if (k == 0) {
+        wantDisc = disc;
+        EXPECT_GT(disc.size(), 100u);
+        EXPECT_LT(disc.size(), p.position.size() - 100);
+      }
+      EXPECT_EQ(disc, wantDisc) << tileCounts[k] << " tiles, round " << round;
+      EXPECT_EQ(bps[k]->tileCount(), tileCounts[k]);
+    }
+    EXPECT_GT(want.size(), 2000u);
+  }
 }
 
 // Bullet may look at the scene from any rigid frame: the boxes of two beads closer than

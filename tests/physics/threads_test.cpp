@@ -17,10 +17,12 @@ struct Outcome {
   std::uint64_t hash;
   double kinetic, maxForce;
   int contacts;
+  int tiles;  ///< sweep-and-prune tiles in use
 };
 
-Outcome runWith(int threads, rolling::Model model, int blockLevels = 1) {
+Outcome runWith(int threads, rolling::Model model, int blockLevels = 1, int tiles = 0) {
   DiscCase c;
+  c.world.broadphaseTiles = tiles;
   c.world.forceBlockLevels = blockLevels;
   c.fillFraction = 0.012;  // ~1 000 beads: several chunks of work per loop
   c.disc.inclination = 0.9;
@@ -31,7 +33,8 @@ Outcome runWith(int threads, rolling::Model model, int blockLevels = 1) {
   world->disc()->setAngularSpeed(4.0);
   world->advance(0.02);
   const StepDiagnostics& d = world->diagnostics();
-  return {stateHash(world->particles()), d.kineticEnergy, d.maxForcePP, d.contactsPP};
+  return {stateHash(world->particles()), d.kineticEnergy, d.maxForcePP, d.contactsPP,
+          world->broadphaseTiles()};
 }
 
 TEST(Threads, TrajectoryIsBitIdenticalForOneTwoAndThreeThreads) {
@@ -57,6 +60,24 @@ TEST(Threads, FourBlocksGiveTheSameBitsOnOneTwoAndThreeThreads) {
   EXPECT_EQ(one.kinetic, three.kinetic);
   // The block count is part of the model of summation: another count gives other last bits.
   EXPECT_NE(one.hash, runWith(1, rolling::Model::Epsd2, 1).hash);
+}
+
+// The sweep-and-prune tiles (one per thread by default) find the same pairs however many there
+// are, so the tile count leaves the trajectory's bits alone too.
+TEST(Threads, BroadphaseTilesGiveTheSameBits) {
+  const Outcome one = runWith(1, rolling::Model::Edem, 1, 1);
+  const Outcome three = runWith(1, rolling::Model::Edem, 1, 3);
+  const Outcome four = runWith(2, rolling::Model::Edem, 1, 4);
+  const Outcome perThread = runWith(2, rolling::Model::Edem);
+  EXPECT_EQ(one.tiles, 1);
+  EXPECT_EQ(three.tiles, 3);
+  EXPECT_EQ(four.tiles, 4);
+  EXPECT_EQ(perThread.tiles, 2);
+  EXPECT_GT(one.contacts, 500);
+  EXPECT_EQ(one.hash, three.hash);
+  EXPECT_EQ(one.hash, four.hash);
+  EXPECT_EQ(one.hash, perThread.hash);
+  EXPECT_EQ(one.contacts, four.contacts);
 }
 
 TEST(Threads, PoolRunsTheJobOnceOnEveryThread) {
