@@ -188,6 +188,7 @@ struct Tile {
     btBroadphaseProxy* proxy;
   };
   std::vector<Member> members;
+  static bool byBead(const Member& a, const Member& b) { return a.bead < b.bead; }
   int capacity = 0;  ///< sweep and prune handles (0: no limit)
   // The region, on the two cut axes (Bullet units): lo[a] <= x < hi[a].
   double lo[2] = {-HUGE_VAL, -HUGE_VAL}, hi[2] = {HUGE_VAL, HUGE_VAL};
@@ -488,9 +489,8 @@ struct BulletBroadphase::Impl {
     }
     for (std::size_t f = 0; f < handles.size(); ++f)
       t.members.push_back({freshBead[f], handles[f]});
-    std::inplace_merge(
-        t.members.begin(), t.members.begin() + static_cast<long>(write), t.members.end(),
-        [](const Tile::Member& a, const Tile::Member& b) { return a.bead < b.bead; });
+    std::inplace_merge(t.members.begin(), t.members.begin() + static_cast<long>(write),
+                       t.members.end(), Tile::byBead);
     bp->calculateOverlappingPairs(&dispatcher);
 
     // Read-out: a pair is this tile's if its lower bead lives here, a pan pair if its bead does.
@@ -597,8 +597,7 @@ void BulletBroadphase::permute(const std::vector<int>& newOfOld) {
       members[write++] = {static_cast<std::uint32_t>(k), b.proxy};
     }
     members.resize(write);
-    std::sort(members.begin(), members.end(),
-              [](const Tile::Member& a, const Tile::Member& b) { return a.bead < b.bead; });
+    std::sort(members.begin(), members.end(), Tile::byBead);
   }
 }
 
@@ -648,12 +647,6 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
   if (!m.world || m.recut || (active > 0 && !m.insideBounds(mn, mx)))
     m.makeWorld(mn, mx, reach, keep);
 
-  // Tile 0 writes its pairs into the caller's arrays (no copy, and one tile adds no memory);
-  // the other tiles' are appended after the parallel phase.
-  beadPairs.clear();
-  discBeads.clear();
-  m.tiles.front()->pairs.swap(beadPairs);
-  m.tiles.front()->discBeads.swap(discBeads);
   for (int attempt = 0;; ++attempt) {
     m.home.assign(n, -1);
     for (std::size_t i = 0; i < n; ++i)
@@ -661,23 +654,25 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
     auto job = [&](int k) {
       m.updateTile(static_cast<std::size_t>(k), radius, margin, reach, keep, test, position);
     };
+    // Tile 0 writes its pairs into the caller's arrays (no copy, and one tile adds no memory);
+    // the other tiles' are appended after the parallel phase.
+    beadPairs.clear();
+    discBeads.clear();
+    m.tiles.front()->pairs.swap(beadPairs);
+    m.tiles.front()->discBeads.swap(discBeads);
     const int count = static_cast<int>(m.tiles.size());
     if (m.parallelFor && count > 1)
       m.parallelFor(count, job);
     else
       for (int k = 0; k < count; ++k) job(k);
+    m.tiles.front()->pairs.swap(beadPairs);
+    m.tiles.front()->discBeads.swap(discBeads);
     bool full = false;
     for (const auto& t : m.tiles) full = full || t->full;
     if (!full) break;
     if (attempt > 0) throw std::logic_error("broadphase: tiles made again are still full");
-    m.tiles.front()->pairs.swap(beadPairs);
-    m.tiles.front()->discBeads.swap(discBeads);
     m.makeWorld(mn, mx, reach, keep);
-    m.tiles.front()->pairs.swap(beadPairs);
-    m.tiles.front()->discBeads.swap(discBeads);
   }
-  m.tiles.front()->pairs.swap(beadPairs);
-  m.tiles.front()->discBeads.swap(discBeads);
 
   std::size_t pairs = 0, pan = 0, beadBead = 0, homes = 0, busiest = 0;
   for (const auto& t : m.tiles) {
