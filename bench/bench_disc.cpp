@@ -97,7 +97,12 @@ int main(int argc, char** argv) {
   app.add_option("--reps", reps, "timed rounds per variant (median reported)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {  // bad values exit with 2, as discsim does
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
 
   std::vector<Variant> variants;
   for (double fd : fills)

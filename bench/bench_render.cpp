@@ -38,7 +38,12 @@ int main(int argc, char** argv) {
   app.add_option("--size", size, "image width and height, px")->capture_default_str();
   app.add_option("--repeat", repeat, "timed renders per colouring (median)")->capture_default_str();
   app.add_option("--run", run, "use this finished run's last snapshot instead");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {  // bad values exit with 2, as discsim does
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
 
   discsim::render::Scene scene;
   if (!run.empty()) {
