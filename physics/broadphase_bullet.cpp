@@ -606,6 +606,20 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
                               const std::vector<std::uint8_t>& lost, double margin,
                               std::vector<std::pair<int, int>>& beadPairs,
                               std::vector<int>& discBeads, PairTest test) {
+  std::vector<PairSpan> parts;
+  update(position, radius, lost, margin, parts, discBeads, test);
+  std::size_t total = 0;
+  for (const PairSpan& part : parts) total += part.size();
+  beadPairs.clear();
+  beadPairs.reserve(total);
+  for (const PairSpan& part : parts) beadPairs.insert(beadPairs.end(), part.begin(), part.end());
+}
+
+void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
+                              const std::vector<double>& radius,
+                              const std::vector<std::uint8_t>& lost, double margin,
+                              std::vector<PairSpan>& beadPairs, std::vector<int>& discBeads,
+                              PairTest test) {
   Impl& m = *impl_;
   const std::size_t n = position.size();
   // A bead thrown absurdly far in this step (a blow-up: it has left the pan and is retired at the
@@ -654,19 +668,11 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
     auto job = [&](int k) {
       m.updateTile(static_cast<std::size_t>(k), radius, margin, reach, keep, test, position);
     };
-    // Tile 0 writes its pairs into the caller's arrays (no copy, and one tile adds no memory);
-    // the other tiles' are appended after the parallel phase.
-    beadPairs.clear();
-    discBeads.clear();
-    m.tiles.front()->pairs.swap(beadPairs);
-    m.tiles.front()->discBeads.swap(discBeads);
     const int count = static_cast<int>(m.tiles.size());
     if (m.parallelFor && count > 1)
       m.parallelFor(count, job);
     else
       for (int k = 0; k < count; ++k) job(k);
-    m.tiles.front()->pairs.swap(beadPairs);
-    m.tiles.front()->discBeads.swap(discBeads);
     bool full = false;
     for (const auto& t : m.tiles) full = full || t->full;
     if (!full) break;
@@ -682,12 +688,14 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
     homes += t->homes;
     busiest = std::max(busiest, t->homes);
   }
-  beadPairs.reserve(beadPairs.size() + pairs);
-  discBeads.reserve(discBeads.size() + pan);
-  for (std::size_t k = 1; k < m.tiles.size(); ++k) {
-    const Tile& t = *m.tiles[k];
-    beadPairs.insert(beadPairs.end(), t.pairs.begin(), t.pairs.end());
-    discBeads.insert(discBeads.end(), t.discBeads.begin(), t.discBeads.end());
+  // Each tile keeps its pairs (the caller reads them where they are: one copy of the pairs in
+  // all); the pan's beads, a few per cent of the beads, are gathered.
+  beadPairs.clear();
+  discBeads.clear();
+  discBeads.reserve(pan);
+  for (const auto& t : m.tiles) {
+    if (!t->pairs.empty()) beadPairs.emplace_back(t->pairs);
+    discBeads.insert(discBeads.end(), t->discBeads.begin(), t->discBeads.end());
   }
   // The bed moves across the tiles (it turns with the pan in the pan's frame): when the busiest
   // tile's share of the beads has grown by a fifth since the cut, the tiles are cut again.

@@ -38,6 +38,8 @@
 #include <utility>
 #include <vector>
 
+#include "physics/pair_span.h"
+
 namespace discsim {
 
 struct DiscSpec;
@@ -88,6 +90,12 @@ class BulletBroadphase {
   void update(const std::vector<Eigen::Vector3d>& position, const std::vector<double>& radius,
               const std::vector<std::uint8_t>& lost, double margin,
               std::vector<std::pair<int, int>>& beadPairs, std::vector<int>& discBeads,
+              PairTest test = PairTest::Boxes);
+  /// The same, with the pairs left where the tiles found them: runs that stay valid until the
+  /// next update, permute, setTiles or setParallelFor (no copy of the pairs is made).
+  void update(const std::vector<Eigen::Vector3d>& position, const std::vector<double>& radius,
+              const std::vector<std::uint8_t>& lost, double margin,
+              std::vector<PairSpan>& beadPairs, std::vector<int>& discBeads,
               PairTest test = PairTest::Boxes);
 
   /// The sweep and prune's tile count: 1 .. kMaxTiles, or 0 (the default) for the larger of the

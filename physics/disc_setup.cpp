@@ -11,6 +11,13 @@
 namespace discsim {
 
 std::unique_ptr<World> makeDiscWorld(const DiscCase& c) {
+  // glibc serves blocks of 128 KiB and more by mmap, but raises that threshold (up to 32 MiB)
+  // each time such a block is freed. The lists, histories and Bullet's handles are freed and made
+  // again at every list build, so after the first builds they would come from the heap, and the
+  // freed ones stay resident between builds (about 500 bytes a bead at 5 000 to 20 000 beads). A
+  // fixed threshold keeps every large array mapped on its own and handed back when freed. The
+  // setting is the process's; it only changes where glibc puts memory, never what is computed.
+  mallopt(M_MMAP_THRESHOLD, 128 * 1024);
   auto world = std::make_unique<World>(c.materials, c.world);
   DiscSpec spec = c.disc;
   spec.angularSpeed = 0.0;

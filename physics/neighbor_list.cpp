@@ -6,14 +6,24 @@
 namespace discsim {
 
 void NeighborList::rebuild(std::size_t n, const std::vector<std::pair<int, int>>& pairs) {
+  const PairSpan whole(pairs);
+  rebuild(n, std::span<const PairSpan>(&whole, 1));
+}
+
+void NeighborList::rebuild(std::size_t n, std::span<const PairSpan> parts) {
   // Counting sort by i into the scratch arrays.
   scratchStart_.assign(n + 1, 0);
-  for (const auto& p : pairs) ++scratchStart_[p.first + 1];
+  std::size_t total = 0;
+  for (const PairSpan& part : parts) {
+    total += part.size();
+    for (const auto& p : part) ++scratchStart_[p.first + 1];
+  }
   for (std::size_t i = 0; i < n; ++i) scratchStart_[i + 1] += scratchStart_[i];
-  scratchPartner_.resize(pairs.size());
+  scratchPartner_.resize(total);
   {
     std::vector<int> fill(scratchStart_.begin(), scratchStart_.end() - 1);
-    for (const auto& p : pairs) scratchPartner_[fill[p.first]++] = p.second;
+    for (const PairSpan& part : parts)
+      for (const auto& p : part) scratchPartner_[fill[p.first]++] = p.second;
   }
   // Sort each (short) row and drop duplicates.
   int write = 0;
@@ -48,9 +58,17 @@ void NeighborList::rebuild(std::size_t n, const std::vector<std::pair<int, int>>
   partner.swap(scratchPartner_);
   std::swap(history, scratchHistory_);
   touching.swap(scratchTouching_);
-  // The old list's histories (24 or 48 bytes a pair) are not kept between rebuilds: a fresh
-  // array each time costs a few page faults per rebuild and saves ~75-150 bytes per bead.
+  // The old list (its histories, 24 or 48 bytes a pair, its partners, flags and offsets) is not
+  // kept between rebuilds: fresh arrays each time cost a few page faults per rebuild and save
+  // ~100-180 bytes per bead.
+  releaseScratch();
+}
+
+void NeighborList::releaseScratch() {
+  scratchStart_ = {};
+  scratchPartner_ = {};
   scratchHistory_ = ContactHistories{};
+  scratchTouching_ = {};
 }
 
 void NeighborList::permute(const std::vector<int>& newOfOld) {
@@ -98,7 +116,7 @@ void NeighborList::permute(const std::vector<int>& newOfOld) {
   partner.swap(scratchPartner_);
   std::swap(history, scratchHistory_);
   touching.swap(scratchTouching_);
-  scratchHistory_ = ContactHistories{};
+  releaseScratch();
 }
 
 }  // namespace discsim

@@ -8,10 +8,12 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <utility>
 #include <vector>
 
 #include "physics/contact_histories.h"
+#include "physics/pair_span.h"
 
 namespace discsim {
 
@@ -26,12 +28,15 @@ struct NeighborList {
   /// Replaces the list with `pairs` (i < j, any order, no duplicates needed), keeping the history
   /// of every pair present in both lists.
   void rebuild(std::size_t particleCount, const std::vector<std::pair<int, int>>& pairs);
+  /// The same from several runs of pairs, read as one (a pair may sit in more than one).
+  void rebuild(std::size_t particleCount, std::span<const PairSpan> parts);
   /// Renumbers the beads (bead i becomes newOfOld[i]) keeping every pair's history. A pair whose
   /// order flips (new i > new j) has its history negated: the shear spring and the epsd2 torque
   /// are kept for bead i against bead j.
   void permute(const std::vector<int>& newOfOld);
 
  private:
+  void releaseScratch();
   std::vector<int> scratchStart_, scratchPartner_;
   ContactHistories scratchHistory_;
   std::vector<std::uint8_t> scratchTouching_;

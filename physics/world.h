@@ -184,7 +184,7 @@ class World {
   std::unique_ptr<BulletBroadphase> broadphase_;
   std::unique_ptr<ThreadPool> pool_;
   NeighborList neighbors_;
-  std::vector<std::pair<int, int>> candidatePairs_;  ///< the pairs Bullet returns at a build
+  std::vector<PairSpan> candidatePairs_;  ///< the runs of pairs Bullet's tiles found at a build
   std::vector<int> discBeads_;
   std::vector<Eigen::Vector3d> positionAtBuild_;
   ContactHistories wallHistory_;            ///< (N x wallSlots)

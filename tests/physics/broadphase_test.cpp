@@ -450,6 +450,41 @@ TEST(NeighborList, RebuildCarriesHistoryOfSurvivingPairsOnly) {
   EXPECT_EQ(list.history.shear[find(3, 4)], Eigen::Vector3d::Zero());
 }
 
+// The broadphase's tiles hand their pairs over as separate runs (no copy): a rebuild from runs
+// (an empty one, a pair found by two runs) gives the list one array of the same pairs gives, and
+// carries the same histories.
+TEST(NeighborList, RebuildFromRunsEqualsRebuildFromOneArray) {
+  const std::vector<std::pair<int, int>> first{{0, 1}, {2, 5}, {1, 3}};
+  const std::vector<std::pair<int, int>> second{{3, 4}, {0, 1}, {0, 5}, {4, 5}};
+  const std::vector<std::pair<int, int>> none;
+  std::vector<std::pair<int, int>> all = first;
+  all.insert(all.end(), second.begin(), second.end());
+  NeighborList one, runs;
+  // A history to carry: the same start for both lists.
+  for (NeighborList* list : {&one, &runs}) {
+    list->rebuild(6, {{0, 1}, {4, 5}, {1, 2}});
+    for (int k = 0; k < 3; ++k) {
+      list->history.shear[k] = Eigen::Vector3d(k + 1, 0, 0);
+      list->touching[k] = 1;
+    }
+  }
+  one.rebuild(6, all);
+  const PairSpan parts[] = {PairSpan(first), PairSpan(none), PairSpan(second)};
+  runs.rebuild(6, std::span<const PairSpan>(parts));
+  ASSERT_EQ(runs.pairCount(), 6u);  // (0,1) once
+  EXPECT_EQ(runs.rowStart, one.rowStart);
+  EXPECT_EQ(runs.partner, one.partner);
+  EXPECT_EQ(runs.touching, one.touching);
+  ASSERT_EQ(runs.history.shear.size(), one.history.shear.size());
+  for (std::size_t k = 0; k < one.history.shear.size(); ++k)
+    EXPECT_EQ(runs.history.shear[k], one.history.shear[k]) << k;
+  // (0,1) and (4,5) survived with their springs (1 and 3), (1,2) vanished, (2,5) is new.
+  EXPECT_EQ(runs.history.shear[static_cast<std::size_t>(runs.rowStart[0])].x(), 1.0);
+  EXPECT_EQ(runs.history.shear[static_cast<std::size_t>(runs.rowStart[4])].x(), 3.0);
+  EXPECT_EQ(runs.partner[static_cast<std::size_t>(runs.rowStart[1])], 3);
+  EXPECT_EQ(runs.touching[static_cast<std::size_t>(runs.rowStart[2])], 0);
+}
+
 // With edem and cdt the list keeps no rolling torques (24 bytes a pair): the tangential spring
 // alone is carried through a rebuild and a renumbering.
 TEST(NeighborList, WithoutRollingTorquesCarriesTheShearAlone) {
