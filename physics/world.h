@@ -184,7 +184,9 @@ class World {
   std::unique_ptr<BulletBroadphase> broadphase_;
   std::unique_ptr<ThreadPool> pool_;
   NeighborList neighbors_;
-  std::vector<PairSpan> candidatePairs_;  ///< the runs of pairs Bullet's tiles found at a build
+  /// The runs of pairs Bullet's tiles found at this build (read in place: valid only inside
+  /// updateNeighbors, until the broadphase's next update or permute).
+  std::vector<PairSpan> candidatePairs_;
   std::vector<int> discBeads_;
   std::vector<Eigen::Vector3d> positionAtBuild_;
   ContactHistories wallHistory_;            ///< (N x wallSlots)
