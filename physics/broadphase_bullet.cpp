@@ -680,9 +680,8 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
     m.makeWorld(mn, mx, reach, keep);
   }
 
-  std::size_t pairs = 0, pan = 0, beadBead = 0, homes = 0, busiest = 0;
+  std::size_t pan = 0, beadBead = 0, homes = 0, busiest = 0;
   for (const auto& t : m.tiles) {
-    pairs += t->pairs.size();
     pan += t->discBeads.size();
     beadBead += t->beadBead;
     homes += t->homes;
