@@ -39,6 +39,16 @@ bool DiscGeometry::contains(const Eigen::Vector3d& x) const {
          l.x() * l.x() + l.y() * l.y() <= outer * outer;
 }
 
+bool DiscGeometry::clearWithin(const Eigen::Vector3d& x, double r, double reach) const {
+  // contacts() returns nothing for r <= z <= L and rho <= R - r; moving the centre by at most
+  // `reach` changes z and rho by at most that much.
+  const Eigen::Vector3d d = x - spec_.origin;
+  const double z = d.dot(e3_);
+  const double rho = (d - z * e3_).norm();
+  const double R = spec_.radius;
+  return z - reach >= r && z + reach <= spec_.depth && R > r && rho + reach <= R - r;
+}
+
 int DiscGeometry::contacts(const Eigen::Vector3d& x, double r,
                            std::array<WallContact, kDiscFeatureCount>& out) const {
   const Eigen::Vector3d d = x - spec_.origin;

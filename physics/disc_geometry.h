@@ -69,6 +69,10 @@ class DiscGeometry {
   /// All contacts of a sphere (centre x, radius r) with the pan; returns how many were written.
   int contacts(const Eigen::Vector3d& x, double r,
                std::array<WallContact, kDiscFeatureCount>& out) const;
+  /// True when contacts(y, r) finds nothing for every centre y within `reach` of x (unit: m):
+  /// clear of the base, inside the rim and below the lip by more than reach. The surface turns
+  /// into itself as the pan spins, so this holds at any spin angle.
+  bool clearWithin(const Eigen::Vector3d& x, double r, double reach) const;
   /// False once a bead has left the pan for good: centre below the base (z < 0), outside the
   /// rim's outer face (rho > R + 2 a, i.e. over the lip) or a pan diameter above the lip
   /// (z > L + 2R). A bead flying above the lip inside the rim can still fall back and use the lip.

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <istream>
@@ -424,11 +426,27 @@ void World::updateNeighbors() {
   broadphase_->update(p.position, p.radius, p.lost, halfSkin, candidatePairs_, discBeads_,
                       PairTest::Spheres);
   neighbors_.rebuild(p.size(), candidatePairs_);
-  // The pan's beads, flagged, then listed by increasing index.
+  // The pan's beads, flagged, then listed by increasing index. Bullet pairs with the pan every
+  // bead inside its box, the whole bed; those that cannot reach the pan's surface before the next
+  // build (clear of it by more than the half skin any bead may move) are left out.
   markDiscBeads();
   discBeads_.clear();
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (discBead_[i]) discBeads_.push_back(static_cast<int>(i));
+  const double panReach = halfSkin * (1.0 + 1e-9) + 1e-12;  // with a rounding allowance
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!discBead_[i]) continue;
+    if (disc_ && disc_->clearWithin(p.position[i], p.radius[i], panReach)) {
+      discBead_[i] = 0;
+      for (std::size_t f = 0; f < kDiscFeatureCount; ++f) {  // as wallForces would, if touching
+        const std::size_t slot = i * wallSlots() + f;
+        if (wallTouching_[slot]) {
+          wallHistory_.reset(slot);
+          wallTouching_[slot] = 0;
+        }
+      }
+      continue;
+    }
+    discBeads_.push_back(static_cast<int>(i));
+  }
   positionAtBuild_ = p.position;
   blocks_.build(p.size(), neighbors_, settings_.forceBlockLevels);
   maxDisplacement2_ = 0.0;

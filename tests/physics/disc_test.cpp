@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <random>
 #include <vector>
 
 #include "physics/disc_geometry.h"
@@ -183,6 +184,102 @@ TEST(DiscGeometry, LipContact) {
                   1e3 * c[0].effectiveRadius, 1e3 * exactTop,
                   100.0 * (c[0].effectiveRadius / exactTop - 1.0));
   }
+}
+
+// clearWithin(x, r, h) promises that no centre within h of x touches the pan: World leaves such
+// beads out of the pan's contact loop until the next list build. Checked against contacts() at
+// points spread through and around the pan, each moved by h in many directions (the pan frame's
+// six, plus random ones); and it must not be vacuous: it holds deep inside the pan and fails
+// just short of each surface's reach.
+TEST(DiscGeometry, ClearWithinHoldsForEveryCentreWithinReach) {
+  const DiscSpec spec = tiltedSpec();
+  const DiscGeometry g(spec);
+  const double r = kBeadRadius, h = 1.0e-3, R = spec.radius, L = spec.depth;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<Eigen::Vector3d> directions = {g.across(),   -g.across(), g.upSlope(),
+                                             -g.upSlope(), g.axis(),    -g.axis()};
+  for (int k = 0; k < 40; ++k)
+    directions.push_back(Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized());
+  std::array<WallContact, kDiscFeatureCount> c;
+  int clear = 0, checked = 0;
+  for (int k = 0; k < 4000; ++k) {
+    // Pan-frame points from below the base to above the lip, out to past the rim.
+    const double rho = (R + 4e-3) * std::sqrt(0.5 * (unit(rng) + 1.0));
+    const double phi = std::numbers::pi * unit(rng);
+    const double z = -4e-3 + (L + 8e-3) * 0.5 * (unit(rng) + 1.0);
+    // Half of them pushed towards the surfaces (the base, the rim), where the answer changes.
+    const double zz = k % 4 == 0 ? r + h + 2e-3 * 0.5 * (unit(rng) + 1.0) - 1e-3 : z;
+    const double rr = k % 4 == 1 ? R - r - h + 2e-3 * 0.5 * (unit(rng) + 1.0) - 1e-3 : rho;
+    const Eigen::Vector3d x = g.toWorld({rr * std::cos(phi), rr * std::sin(phi), zz});
+    if (!g.clearWithin(x, r, h)) continue;
+    ++clear;
+    ASSERT_EQ(g.contacts(x, r, c), 0);
+    for (const Eigen::Vector3d& u : directions) {
+      ++checked;
+      ASSERT_EQ(g.contacts(x + h * u, r, c), 0)
+          << "clear at pan (" << g.toPan(x).transpose() << ") but touching after moving " << h
+          << " m along (" << u.transpose() << ")";
+    }
+  }
+  std::printf("clearWithin: %d of 4000 points clear, %d moved centres checked\n", clear, checked);
+  EXPECT_GT(clear, 500);
+  EXPECT_TRUE(g.clearWithin(g.toWorld({0.0, 0.0, 0.1}), r, h));
+  // Just short of each surface's reach: the base, the rim, the top of the rim (the lip).
+  const double eps = 1e-6;
+  EXPECT_FALSE(g.clearWithin(g.toWorld({0.0, 0.0, r + h - eps}), r, h));
+  EXPECT_TRUE(g.clearWithin(g.toWorld({0.0, 0.0, r + h + eps}), r, h));
+  EXPECT_FALSE(g.clearWithin(g.toWorld({R - r - h + eps, 0.0, 0.1}), r, h));
+  EXPECT_TRUE(g.clearWithin(g.toWorld({R - r - h - eps, 0.0, 0.1}), r, h));
+  EXPECT_FALSE(g.clearWithin(g.toWorld({0.0, 0.0, L - h + eps}), r, h));
+  // Moving by h reaches the surface from just short of it.
+  EXPECT_EQ(g.contacts(g.toWorld({0.0, 0.0, r + h - eps}) - h * g.axis(), r, c), 1);
+}
+
+// World leaves out of the pan's contact loop the beads clear of the pan (clearWithin, above)
+// until the next list build: it must still find every pan contact. Beads thrown into the
+// spinning pan, step after step through many list builds: the pan contacts the engine counted
+// equal those found by testing every bead against the pan.
+TEST(DiscKinematics, PanContactsSkipNoBeadThatTouches) {
+  MaterialSet ms = studyMeasuredSet();
+  WorldSettings s;
+  s.timeStep = 4.0e-5;
+  s.reorderInterval = 4;
+  World w(ms, s);
+  DiscSpec spec;
+  spec.inclination = 50.0 * kDeg;
+  spec.angularSpeed = 30.0 * kRpm;
+  w.setDisc(spec);
+  const DiscGeometry& g = *w.disc();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const double r = kBeadRadius;
+  for (int a = -5; a <= 5; ++a)
+    for (int b = -5; b <= 5; ++b)
+      for (int c = 0; c < 3; ++c) {
+        const Eigen::Vector3d local(a * 2.6 * r, -0.08 + b * 2.6 * r, 2.0 * r + c * 2.6 * r);
+        const Eigen::Vector3d v = 0.5 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+        w.particles().add(g.toWorld(local), r, ms.particle.density, v);
+      }
+  const ParticleStore& p = w.particles();
+  long mismatches = 0, total = 0;
+  std::array<WallContact, kDiscFeatureCount> found;
+  for (int step = 0; step < 6000; ++step) {
+    w.step();
+    long brute = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (!p.lost[i]) brute += g.contacts(p.position[i], p.radius[i], found);
+    total += brute;
+    if (brute != w.diagnostics().contactsPW && mismatches++ < 5)
+      ADD_FAILURE() << "step " << step << ": engine counted " << w.diagnostics().contactsPW
+                    << " pan contacts, testing every bead finds " << brute;
+  }
+  const StepDiagnostics& d = w.diagnostics();
+  std::printf("pan contacts: %ld over 6000 steps, %ld list builds, %d beads lost\n", total,
+              d.listBuilds, d.beadsLost);
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(total, 6000 * 20);  // the beads do reach the pan (29 a step on average)
+  EXPECT_GT(d.listBuilds, 20);  // and the list was built many times on the way
 }
 
 // (b) A bead that cannot roll (rotation locked) on the base of the pan at 50 deg spinning at
