@@ -947,8 +947,18 @@ void World::computeForces() {
             }
           }
         }
-        // Pass 2: the touching pairs (two fixed beads never interact) into batches.
+        // Pass 2: the touching pairs (two fixed beads never interact) into batches. The partner's
+        // state and the pair's spring a few pairs ahead are prefetched: in a large bed they are
+        // not in cache (at 100 000 beads these loads were a third of the gather's time).
         for (std::size_t c = 0; c < touching; ++c) {
+          if (c + kPrefetch < touching) {
+            const std::size_t kAhead = static_cast<std::size_t>(touchPair[c + kPrefetch]);
+            const std::size_t ahead = static_cast<std::size_t>(partner[kAhead]);
+            __builtin_prefetch(p.invMass.data() + ahead);
+            __builtin_prefetch(p.velocity[ahead].data());
+            __builtin_prefetch(p.angularVelocity[ahead].data());
+            __builtin_prefetch(neighbors_.history.shear[kAhead].data());
+          }
           const int k = touchPair[c];
           const std::size_t i = static_cast<std::size_t>(touchRow[c]);
           const std::size_t j = static_cast<std::size_t>(neighbors_.partner[k]);
