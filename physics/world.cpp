@@ -952,12 +952,12 @@ void World::computeForces() {
         // not in cache (at 100 000 beads these loads were a third of the gather's time).
         for (std::size_t c = 0; c < touching; ++c) {
           if (c + kPrefetch < touching) {
-            const std::size_t kAhead = static_cast<std::size_t>(touchPair[c + kPrefetch]);
-            const std::size_t ahead = static_cast<std::size_t>(partner[kAhead]);
+            const std::size_t pairAhead = static_cast<std::size_t>(touchPair[c + kPrefetch]);
+            const std::size_t ahead = static_cast<std::size_t>(partner[pairAhead]);
             __builtin_prefetch(p.invMass.data() + ahead);
             __builtin_prefetch(p.velocity[ahead].data());
             __builtin_prefetch(p.angularVelocity[ahead].data());
-            __builtin_prefetch(neighbors_.history.shear[kAhead].data());
+            __builtin_prefetch(neighbors_.history.shear[pairAhead].data());
           }
           const int k = touchPair[c];
           const std::size_t i = static_cast<std::size_t>(touchRow[c]);
