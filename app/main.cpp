@@ -10,6 +10,7 @@
 
 #include "case_file.h"
 #include "case_options.h"
+#include "command_line.h"
 #include "contact_model/registry.h"
 #include "disc_run.h"
 #include "doe/doe_cli.h"
@@ -250,12 +251,7 @@ int main(int argc, char** argv) {
     imageCli.classifyApp()->footer(std::string(footer) + imageCli.classifyApp()->get_footer());
   }
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
+  if (const auto code = discsim::parseCommandLine(app, argc, argv)) return *code;
   try {
     if (doeCli.parsed()) return doeCli.run(std::cout);
     if (imageCli.classifyParsed() && std::filesystem::is_directory(imageCli.classifyTarget())) {

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "case_file.h"
+#include "command_line.h"
 #include "physics/health_check.h"
 
 namespace {
@@ -97,12 +98,7 @@ int main(int argc, char** argv) {
   app.add_option("--reps", reps, "timed rounds per variant (median reported)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {  // bad values exit with 2, as discsim does
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
+  if (const auto code = discsim::parseCommandLine(app, argc, argv)) return *code;
 
   std::vector<Variant> variants;
   for (double fd : fills)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "case_file.h"
+#include "command_line.h"
 #include "render_outputs.h"
 
 namespace {
@@ -38,12 +39,7 @@ int main(int argc, char** argv) {
   app.add_option("--size", size, "image width and height, px")->capture_default_str();
   app.add_option("--repeat", repeat, "timed renders per colouring (median)")->capture_default_str();
   app.add_option("--run", run, "use this finished run's last snapshot instead");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {  // bad values exit with 2, as discsim does
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
+  if (const auto code = discsim::parseCommandLine(app, argc, argv)) return *code;
 
   discsim::render::Scene scene;
   if (!run.empty()) {

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "case_file.h"
+#include "command_line.h"
 
 namespace {
 
@@ -145,12 +146,7 @@ int main(int argc, char** argv) {
   app.add_option("--settle", settle, "settling time (cap), s")->capture_default_str();
   app.add_option("--warmup", warmup, "spinning before timing, s")->capture_default_str();
   app.add_option("--measure", seconds, "timed simulated time, s")->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {  // bad values exit with 2, as discsim does
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
+  if (const auto code = discsim::parseCommandLine(app, argc, argv)) return *code;
 
   std::printf("%8s %7s %6s %8s %11s %9s %10s %10s %10s %10s %10s\n", "beads", "D_m", "rpm",
               "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "steps/bld", "B/bead", "peakB/bead",

@@ -56,7 +56,9 @@ template <bool kEdem>
   }
 }
 
-inline bool finite(double x) { return std::fabs(x) <= 1.7976931348623157e308; }
+/// 1 if x is finite, else 0 (NaN compares false). An unsigned, so that nine of them combine
+/// with & (no short-circuit branches in the vector loop) without bool operands.
+inline unsigned finite(double x) { return std::fabs(x) <= 1.7976931348623157e308 ? 1u : 0u; }
 
 template <bool kEdem>
 [[gnu::always_inline]] inline void secondHalfBody(
@@ -84,9 +86,8 @@ template <bool kEdem>
     w[c] = wx;
     w[c + 1] = wy;
     w[c + 2] = wz;
-    // (& rather than &&: no short-circuit branches in the vector loop.)
-    const bool allFinite = finite(x[c]) & finite(x[c + 1]) & finite(x[c + 2]) & finite(vx) &
-                           finite(vy) & finite(vz) & finite(wx) & finite(wy) & finite(wz);
+    const bool allFinite = (finite(x[c]) & finite(x[c + 1]) & finite(x[c + 2]) & finite(vx) &
+                            finite(vy) & finite(vz) & finite(wx) & finite(wy) & finite(wz)) != 0;
     // DiscGeometry::contains: pan-frame coordinates of x.
     const double ox = x[c] - bounds.origin[0], oy = x[c + 1] - bounds.origin[1],
                  oz = x[c + 2] - bounds.origin[2];
