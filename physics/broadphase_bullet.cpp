@@ -13,6 +13,7 @@
 
 #include "physics/disc_geometry.h"
 #include "physics/pair_set.h"
+#include "physics/release_memory.h"
 
 namespace discsim {
 
@@ -578,6 +579,27 @@ void BulletBroadphase::setParallelFor(int threads, ParallelFor parallelFor) {
   impl_->threads = std::max(threads, 1);
   impl_->parallelFor = std::move(parallelFor);
   impl_->recut = true;
+}
+
+void BulletBroadphase::releaseOutput() {
+  Impl& m = *impl_;
+  for (auto& tile : m.tiles) {
+    releaseMemory(tile->pairs);
+    releaseMemory(tile->discBeads);
+  }
+  releaseMemory(m.centre);
+  releaseMemory(m.home);
+  releaseMemory(m.outOfPlay);
+}
+
+std::size_t BulletBroadphase::outputBytes() const {
+  const Impl& m = *impl_;
+  std::size_t bytes = m.centre.capacity() * sizeof(btVector3) + m.home.capacity() * sizeof(int) +
+                      m.outOfPlay.capacity();
+  for (const auto& tile : m.tiles)
+    bytes += tile->pairs.capacity() * sizeof(std::pair<int, int>) +
+             tile->discBeads.capacity() * sizeof(int);
+  return bytes;
 }
 
 int BulletBroadphase::tileCount() const { return static_cast<int>(impl_->tiles.size()); }

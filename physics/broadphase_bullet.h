@@ -98,6 +98,13 @@ class BulletBroadphase {
               std::vector<PairSpan>& beadPairs, std::vector<int>& discBeads,
               PairTest test = PairTest::Boxes);
 
+  /// Frees what the last update returned and its per-bead scratch (about 75 bytes a bead at
+  /// the study's pair density): the runs of pairs it returned are no longer valid. The next
+  /// update makes them again.
+  void releaseOutput();
+  /// Bytes held for the last update's output and per-bead scratch (0 after releaseOutput).
+  std::size_t outputBytes() const;
+
   /// The sweep and prune's tile count: 1 .. kMaxTiles, or 0 (the default) for the larger of the
   /// thread count and one per kBeadsPerTile beads. Beds too small for the grid get fewer tiles.
   /// The dynamic tree always has one. Takes effect at the next update.

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "physics/release_memory.h"
+
 namespace discsim {
 
 void NeighborList::rebuild(std::size_t n, const std::vector<std::pair<int, int>>& pairs) {
@@ -65,10 +67,18 @@ void NeighborList::rebuild(std::size_t n, std::span<const PairSpan> parts) {
 }
 
 void NeighborList::releaseScratch() {
-  scratchStart_ = {};
-  scratchPartner_ = {};
-  scratchHistory_ = ContactHistories{};
-  scratchTouching_ = {};
+  releaseMemory(scratchStart_);
+  releaseMemory(scratchPartner_);
+  releaseMemory(scratchHistory_.shear);
+  releaseMemory(scratchHistory_.rollingTorque);
+  releaseMemory(scratchTouching_);
+}
+
+std::size_t NeighborList::scratchBytes() const {
+  return (scratchStart_.capacity() + scratchPartner_.capacity()) * sizeof(int) +
+         (scratchHistory_.shear.capacity() + scratchHistory_.rollingTorque.capacity()) *
+             sizeof(Eigen::Vector3d) +
+         scratchTouching_.capacity();
 }
 
 void NeighborList::permute(const std::vector<int>& newOfOld) {

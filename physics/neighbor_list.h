@@ -34,6 +34,8 @@ struct NeighborList {
   /// order flips (new i > new j) has its history negated: the shear spring and the epsd2 torque
   /// are kept for bead i against bead j.
   void permute(const std::vector<int>& newOfOld);
+  /// Bytes the scratch arrays hold between calls (0: rebuild and permute free them).
+  std::size_t scratchBytes() const;
 
  private:
   void releaseScratch();

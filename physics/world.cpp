@@ -424,6 +424,10 @@ void World::updateNeighbors() {
   broadphase_->update(p.position, p.radius, p.lost, halfSkin, candidatePairs_, discBeads_,
                       PairTest::Spheres);
   neighbors_.rebuild(p.size(), candidatePairs_);
+  // The list holds the pairs now: the tiles' copies and Bullet's per-bead scratch are not kept
+  // between builds.
+  candidatePairs_.clear();
+  broadphase_->releaseOutput();
   // The pan's beads, flagged, then listed by increasing index. Bullet pairs with the pan every
   // bead inside its box, the whole bed; those that cannot reach the pan's surface before the next
   // build (clear of it by more than the half skin any bead may move) are left out.

@@ -285,6 +285,13 @@ TEST(Broadphase, TilesFindExactlyThePairsOfOneSweepAndPrune) {
       }
       EXPECT_EQ(disc, wantDisc) << tileCounts[k] << " tiles, round " << round;
       EXPECT_EQ(bps[k]->tileCount(), tileCounts[k]);
+      // As World does after each build: the output and scratch freed, and the next update
+      // finds the same pairs as without.
+      EXPECT_GT(bps[k]->outputBytes(), 0u);
+      if ((round + static_cast<int>(k)) % 2 == 1) {
+        bps[k]->releaseOutput();
+        EXPECT_EQ(bps[k]->outputBytes(), 0u);
+      }
     }
     EXPECT_GT(want.size(), 2000u);
   }
@@ -483,6 +490,9 @@ TEST(NeighborList, RebuildFromRunsEqualsRebuildFromOneArray) {
   EXPECT_EQ(runs.history.shear[static_cast<std::size_t>(runs.rowStart[4])].x(), 3.0);
   EXPECT_EQ(runs.partner[static_cast<std::size_t>(runs.rowStart[1])], 3);
   EXPECT_EQ(runs.touching[static_cast<std::size_t>(runs.rowStart[2])], 0);
+  // Neither list holds scratch between builds (the old list is freed, not kept for reuse).
+  EXPECT_EQ(one.scratchBytes(), 0u);
+  EXPECT_EQ(runs.scratchBytes(), 0u);
 }
 
 // With edem and cdt the list keeps no rolling torques (24 bytes a pair): the tangential spring

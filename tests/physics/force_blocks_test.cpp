@@ -147,6 +147,7 @@ TEST(NeighborListPermute, KeepsEveryPairAndFlipsTheHistoryOfReversedPairs) {
   const NeighborList before = list;
   list.permute(newOfOld);
   ASSERT_EQ(list.pairCount(), before.pairCount());
+  EXPECT_EQ(list.scratchBytes(), 0u);  // the old arrays are freed, not kept
   std::vector<int> oldOfNew(n);
   for (std::size_t i = 0; i < n; ++i)
     oldOfNew[static_cast<std::size_t>(newOfOld[i])] = static_cast<int>(i);
