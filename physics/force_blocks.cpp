@@ -77,7 +77,6 @@ void ForceBlocks::build(std::size_t n, const NeighborList& list, int levels) {
   // The cross pairs, bucketed by partner; rows are visited by increasing i, so each partner's
   // pairs come out by increasing i.
   crossStart.assign(n + 1, 0);
-  crossSlot.assign(list.pairCount(), -1);
   for (std::size_t i = 0, bi = 0; i < rows; ++i) {
     bi = blockOf(i, bi);
     const std::size_t end = static_cast<std::size_t>(blockStart[bi + 1]);
@@ -95,9 +94,7 @@ void ForceBlocks::build(std::size_t n, const NeighborList& list, int levels) {
     for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
       const std::size_t j = static_cast<std::size_t>(list.partner[static_cast<std::size_t>(k)]);
       if (j < end) continue;
-      const int c = fill[j]++;
-      crossPair[static_cast<std::size_t>(c)] = k;
-      crossSlot[static_cast<std::size_t>(k)] = c;
+      crossPair[static_cast<std::size_t>(fill[j]++)] = k;
     }
   }
 }

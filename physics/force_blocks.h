@@ -30,10 +30,19 @@ struct ForceBlocks {
   std::vector<int> blockStart;  ///< first bead of each block, then N                 (K+1)
   std::vector<int> crossStart;  ///< CSR offsets into crossPair, per partner j        (N+1)
   std::vector<int> crossPair;   ///< cross pairs k of each partner j, by increasing i (C)
-  std::vector<int> crossSlot;   ///< slot (index into crossPair) of pair k, or -1     (P)
 
   int count() const { return blockStart.empty() ? 0 : static_cast<int>(blockStart.size()) - 1; }
   std::size_t crossCount() const { return crossPair.size(); }
+  /// The slot (index into crossPair) of pair k with partner j, or -1 if it is not a cross pair.
+  /// A search of j's few slots (they run by increasing k): no per-pair array (4 bytes a pair).
+  int slotOf(int k, int j) const {
+    for (int c = crossStart[static_cast<std::size_t>(j)];
+         c < crossStart[static_cast<std::size_t>(j) + 1]; ++c) {
+      const int pair = crossPair[static_cast<std::size_t>(c)];
+      if (pair >= k) return pair == k ? c : -1;
+    }
+    return -1;
+  }
 
   /// Splits n beads into 2^levels ranges (levels in [0, 7]) of about equal work for `list`
   /// and indexes its cross pairs.

@@ -45,7 +45,7 @@ template <bool kEdem>
     x[c + 1] = py;
     x[c + 2] = pz;
     const double dx = px - x0[c], dy = py - x0[c + 1], dz = pz - x0[c + 2];
-    out[i] = (dx * dx + dy * dy) + dz * dz;
+    out[i - begin] = (dx * dx + dy * dy) + dz * dz;
     const double q = half * invInertia[i];
     const double wx = w[c] + q * t[c], wy = w[c + 1] + q * t[c + 1], wz = w[c + 2] + q * t[c + 2];
     const double s = kEdem ? budgetScale(wx, wy, wz, invInertia[i], budget[i], half) : 1.0;

@@ -37,7 +37,8 @@ struct PanBounds {
   double outerRadius2;         ///< (R + 2 lip radius)^2 (unit: m^2)
 };
 
-/// First half-step for beads [begin, end); displacement2[i] receives |x - x_build|^2 (unit: m^2).
+/// First half-step for beads [begin, end); displacement2[i - begin] receives |x - x_build|^2
+/// (unit: m^2).
 void firstHalf(const BeadArrays& a, std::size_t begin, std::size_t end, double dt, bool edem,
                double* displacement2);
 

@@ -548,16 +548,20 @@ verlet::BeadArrays World::beadArrays() {
 }
 
 void World::integrateFirstHalf() {
-  ParticleStore& p = particles_;
   const double dt = settings_.timeStep;
   const bool edem = settings_.rollingModel == rolling::Model::Edem;
   const verlet::BeadArrays arrays = beadArrays();
-  displacement2_.resize(p.size());
   threadMax_.assign(static_cast<std::size_t>(pool_->size()), maxDisplacement2_);
   forEachBeadRange([&](std::size_t begin, std::size_t end, int thread) {
-    verlet::firstHalf(arrays, begin, end, dt, edem, displacement2_.data());
+    // In pieces, with the squared displacements on the stack (no array of N kept for them).
+    constexpr std::size_t kPiece = 512;
+    double displacement2[kPiece];
     double maxD2 = threadMax_[static_cast<std::size_t>(thread)];
-    for (std::size_t i = begin; i < end; ++i) maxD2 = std::max(maxD2, displacement2_[i]);
+    for (std::size_t from = begin; from < end; from += kPiece) {
+      const std::size_t to = std::min(end, from + kPiece);
+      verlet::firstHalf(arrays, from, to, dt, edem, displacement2);
+      for (std::size_t k = 0; k < to - from; ++k) maxD2 = std::max(maxD2, displacement2[k]);
+    }
     threadMax_[static_cast<std::size_t>(thread)] = maxD2;
   });
   maxDisplacement2_ = *std::max_element(threadMax_.begin(), threadMax_.end());
@@ -822,13 +826,13 @@ void World::computeForces() {
   // 1. Block by block: each bead's walls (wallForces), then the particle-particle contacts over
   // the Verlet list, each pair once. Touching pairs are gathered into batches and evaluated by the
   // vectorised law (pair_batch.h); the results are then applied in pair order.
-  const int* crossSlot = blocks_.crossSlot.data();
   forEachBlock([&](int block, int thread) {
     ForceTally tally;
     PairBatch& b = scratch_[static_cast<std::size_t>(thread)]->batch;
     int pairOf[PairBatch::kLanes];
     std::size_t beadI[PairBatch::kLanes], beadJ[PairBatch::kLanes];
     b.count = 0;
+    const std::size_t blockEnd = static_cast<std::size_t>(blocks_.blockStart[block + 1]);
     auto flush = [&] {
       evaluatePairBatch(pp_, dt, kRolling, b);
       for (int l = 0; l < b.count; ++l) {
@@ -846,12 +850,12 @@ void World::computeForces() {
         p.force[i] += force;
         p.torque[i] += torqueI;
         if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += b.budgetI[l];
-        const int slot = crossSlot[k];
-        if (slot < 0) {
+        if (j < blockEnd) {
           p.force[j] -= force;
           p.torque[j] += torqueJ;
           if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[j] += b.budgetJ[l];
-        } else {
+        } else {  // a cross pair (j is in a block above): its share goes to j's slot
+          const int slot = blocks_.slotOf(k, static_cast<int>(j));
           CrossForce& cf = crossForce_[static_cast<std::size_t>(slot)];
           cf.force = -force;
           cf.torque = torqueJ;
@@ -896,7 +900,7 @@ void World::computeForces() {
     std::vector<int>& touchPair = scratch_[static_cast<std::size_t>(thread)]->touchPair;
     std::vector<int>& touchRow = scratch_[static_cast<std::size_t>(thread)]->touchRow;
     const std::size_t first = static_cast<std::size_t>(blocks_.blockStart[block]);
-    const std::size_t last = static_cast<std::size_t>(blocks_.blockStart[block + 1]);
+    const std::size_t last = blockEnd;
     for (std::size_t i = first; i < last; ++i) {
       p.force[i] = p.mass[i] * g;
       p.torque[i].setZero();

@@ -210,7 +210,6 @@ class World {
     int flagged = 0;                        ///< beads with a status (to retire)
   };
   std::vector<ChunkSums> chunkSums_;    ///< (bead chunks)
-  std::vector<double> displacement2_;   ///< (N) |x - x_build|^2 this step
   std::vector<double> threadMax_;       ///< (threads) partial maxima
   std::vector<std::uint8_t> discBead_;  ///< (N) 1 = Bullet pairs the bead with the pan
   double maxDisplacement2_ = 0.0;

@@ -113,9 +113,10 @@ TEST(ForceBlocks, CrossPairsAreIndexedByPartnerInRowOrder) {
       const int j = list.partner[k];
       const bool isCross = blockOf(static_cast<int>(i)) != blockOf(j);
       cross += isCross ? 1 : 0;
-      ASSERT_EQ(blocks.crossSlot[k] >= 0, isCross);
+      const int slot = blocks.slotOf(k, j);
+      ASSERT_EQ(slot >= 0, isCross);
       if (isCross) {
-        ASSERT_EQ(blocks.crossPair[blocks.crossSlot[k]], k);
+        ASSERT_EQ(blocks.crossPair[slot], k);
       }
     }
   EXPECT_EQ(cross, blocks.crossCount());
