@@ -51,7 +51,8 @@ World::World(const MaterialSet& materials, const WorldSettings& settings)
                               });
   // Only epsd2's rolling spring is contact state; edem and cdt keep the tangential spring alone.
   neighbors_.history.withRollingTorque = settings_.rollingModel == rolling::Model::Epsd2;
-  wallHistory_.withRollingTorque = neighbors_.history.withRollingTorque;
+  panHistory_.withRollingTorque = neighbors_.history.withRollingTorque;
+  planeHistory_.withRollingTorque = neighbors_.history.withRollingTorque;
   pp_ = makePairParams(materials_.particle, materials_.particle, materials_.particleParticle);
   pw_ = makePairParams(materials_.particle, materials_.wall, materials_.particleWall);
   switch (settings_.rollingModel) {
@@ -101,10 +102,41 @@ std::vector<int> World::contactCounts() const {
         ++count[i];
         ++count[static_cast<std::size_t>(neighbors_.partner[k])];
       }
-  const std::size_t slots = wallSlots();
-  for (std::size_t i = 0; i < n && (i + 1) * slots <= wallTouching_.size(); ++i)
-    for (std::size_t s = 0; s < slots; ++s) count[i] += wallTouching_[i * slots + s];
+  for (std::size_t m = 0; m < discBeads_.size(); ++m)
+    for (std::size_t f = 0; f < kDiscFeatureCount; ++f)
+      if (m * kDiscFeatureCount + f < panTouching_.size())
+        count[static_cast<std::size_t>(discBeads_[m])] += panTouching_[m * kDiscFeatureCount + f];
+  const std::size_t planes = planes_.size();
+  for (std::size_t i = 0; i < n && (i + 1) * planes <= planeTouching_.size(); ++i)
+    for (std::size_t w = 0; w < planes; ++w) count[i] += planeTouching_[i * planes + w];
   return count;
+}
+
+std::size_t World::discSlotOf(std::size_t i) const {
+  const auto it = std::lower_bound(discBeads_.begin(), discBeads_.end(), static_cast<int>(i));
+  return it != discBeads_.end() && *it == static_cast<int>(i)
+             ? static_cast<std::size_t>(it - discBeads_.begin())
+             : discBeads_.size();
+}
+
+void World::denseWallState(std::vector<ContactHistory>& history,
+                           std::vector<std::uint8_t>& touching) const {
+  const std::size_t n = particles_.size(), slots = wallSlots(), planes = planes_.size();
+  history.assign(n * slots, ContactHistory{});
+  touching.assign(n * slots, 0);
+  for (std::size_t m = 0; m < discBeads_.size(); ++m)
+    for (std::size_t f = 0; f < kDiscFeatureCount; ++f) {
+      const std::size_t from = m * kDiscFeatureCount + f;
+      if (from >= panTouching_.size()) continue;
+      const std::size_t to = static_cast<std::size_t>(discBeads_[m]) * slots + f;
+      history[to] = panHistory_.get(from);
+      touching[to] = panTouching_[from];
+    }
+  for (std::size_t i = 0; i < n && (i + 1) * planes <= planeTouching_.size(); ++i)
+    for (std::size_t w = 0; w < planes; ++w) {
+      history[i * slots + kDiscFeatureCount + w] = planeHistory_.get(i * planes + w);
+      touching[i * slots + kDiscFeatureCount + w] = planeTouching_[i * planes + w];
+    }
 }
 
 namespace {
@@ -181,8 +213,13 @@ void World::saveState(std::ostream& out) const {
   writeVector(out, neighbors_.touching);
   writeVector(out, discBeads_);
   writeVector(out, positionAtBuild_);
-  writeVector(out, wallHistory_.records());
-  writeVector(out, wallTouching_);
+  {
+    std::vector<ContactHistory> wallHistory;
+    std::vector<std::uint8_t> wallTouching;
+    denseWallState(wallHistory, wallTouching);
+    writeVector(out, wallHistory);
+    writeVector(out, wallTouching);
+  }
   writeRaw(out, maxDisplacement2_);
   writeRaw(out, settings_.gravity);
   writeRaw(out, disc_ ? disc_->spinAngle() : 0.0);
@@ -277,8 +314,9 @@ void World::loadState(std::istream& in) {
       seen[static_cast<std::size_t>(id)] = 1;
     }
   }
-  for (const int b : discBeads)
-    if (b < 0 || static_cast<std::uint64_t>(b) >= n)
+  for (std::size_t m = 0; m < discBeads.size(); ++m)  // increasing, as a build lists them
+    if (discBeads[m] < 0 || static_cast<std::uint64_t>(discBeads[m]) >= n ||
+        (m > 0 && discBeads[m] <= discBeads[m - 1]))
       throw std::runtime_error("state file corrupt (pan contacts)");
   for (const std::uint8_t t : wallTouching)
     if (t > 1) throw std::runtime_error("state file corrupt (wall contacts)");
@@ -318,8 +356,24 @@ void World::loadState(std::istream& in) {
   neighbors_.touching = std::move(list.touching);
   discBeads_ = std::move(discBeads);
   positionAtBuild_ = std::move(positionAtBuild);
-  wallHistory_.setRecords(wallHistory);
-  wallTouching_ = std::move(wallTouching);
+  // The wall state, from the checkpoint's N x wallSlots: the pan's for the listed beads.
+  panHistory_.assign(discBeads_.size() * kDiscFeatureCount);
+  panTouching_.assign(discBeads_.size() * kDiscFeatureCount, 0);
+  for (std::size_t m = 0; m < discBeads_.size(); ++m)
+    for (std::size_t f = 0; f < kDiscFeatureCount; ++f) {
+      const std::size_t from = static_cast<std::size_t>(discBeads_[m]) * slots + f;
+      panHistory_.set(m * kDiscFeatureCount + f, wallHistory[from]);
+      panTouching_[m * kDiscFeatureCount + f] = wallTouching[from];
+    }
+  const std::size_t planes = planes_.size();
+  planeHistory_.assign(n * planes);
+  planeTouching_.assign(n * planes, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t w = 0; w < planes; ++w) {
+      planeHistory_.set(i * planes + w, wallHistory[i * slots + kDiscFeatureCount + w]);
+      planeTouching_[i * planes + w] = wallTouching[i * slots + kDiscFeatureCount + w];
+    }
+  preparedBeads_ = particles_.size();
   blocks_.build(particles_.size(), neighbors_, settings_.forceBlockLevels);
   maxDisplacement2_ = maxDisplacement2;
   settings_.gravity = gravity;
@@ -353,8 +407,12 @@ void World::prepare() {
                                   " (reduce dt or force it)");
   }
   const std::size_t n = particles_.size();
-  wallHistory_.assign(n * wallSlots());
-  wallTouching_.assign(n * wallSlots(), 0);
+  discBeads_.clear();
+  panHistory_.assign(0);
+  panTouching_.clear();
+  planeHistory_.assign(n * planes_.size());
+  planeTouching_.assign(n * planes_.size(), 0);
+  preparedBeads_ = n;
   neighborsStale_ = true;
   prepared_ = true;
   updateNeighbors();
@@ -386,19 +444,44 @@ void World::reorder() {
   p.permute(oldOfNew);
   neighbors_.permute(newOfOld);
   broadphase_->permute(newOfOld);
-  const std::size_t slots = wallSlots();
-  ContactHistories wallHistory;
-  wallHistory.withRollingTorque = wallHistory_.withRollingTorque;
-  wallHistory.assign(wallHistory_.size());
-  std::vector<std::uint8_t> wallTouching(wallTouching_.size());
-  for (std::size_t k = 0; k < n; ++k)
-    for (std::size_t s = 0; s < slots; ++s) {
-      const std::size_t from = static_cast<std::size_t>(oldOfNew[k]) * slots + s;
-      wallHistory.set(k * slots + s, wallHistory_.get(from));
-      wallTouching[k * slots + s] = wallTouching_[from];
+  // The pan's listed beads renamed and listed again by increasing index, their slots with them.
+  {
+    std::vector<std::pair<int, std::size_t>> renamed;  // (new index, old list position)
+    renamed.reserve(discBeads_.size());
+    for (std::size_t m = 0; m < discBeads_.size(); ++m)
+      renamed.emplace_back(newOfOld[static_cast<std::size_t>(discBeads_[m])], m);
+    std::sort(renamed.begin(), renamed.end());
+    ContactHistories panHistory;
+    panHistory.withRollingTorque = panHistory_.withRollingTorque;
+    panHistory.assign(panHistory_.size());
+    std::vector<std::uint8_t> panTouching(panTouching_.size());
+    for (std::size_t m = 0; m < renamed.size(); ++m) {
+      discBeads_[m] = renamed[m].first;
+      for (std::size_t f = 0; f < kDiscFeatureCount; ++f) {
+        const std::size_t from = renamed[m].second * kDiscFeatureCount + f;
+        if (from >= panTouching_.size()) continue;
+        panHistory.set(m * kDiscFeatureCount + f, panHistory_.get(from));
+        panTouching[m * kDiscFeatureCount + f] = panTouching_[from];
+      }
     }
-  std::swap(wallHistory_, wallHistory);
-  wallTouching_.swap(wallTouching);
+    std::swap(panHistory_, panHistory);
+    panTouching_.swap(panTouching);
+  }
+  const std::size_t planes = planes_.size();
+  if (planes > 0) {
+    ContactHistories planeHistory;
+    planeHistory.withRollingTorque = planeHistory_.withRollingTorque;
+    planeHistory.assign(planeHistory_.size());
+    std::vector<std::uint8_t> planeTouching(planeTouching_.size());
+    for (std::size_t k = 0; k < n; ++k)
+      for (std::size_t w = 0; w < planes; ++w) {
+        const std::size_t from = static_cast<std::size_t>(oldOfNew[k]) * planes + w;
+        planeHistory.set(k * planes + w, planeHistory_.get(from));
+        planeTouching[k * planes + w] = planeTouching_[from];
+      }
+    std::swap(planeHistory_, planeHistory);
+    planeTouching_.swap(planeTouching);
+  }
   ++diag_.reorders;
 }
 
@@ -421,6 +504,8 @@ void World::updateNeighbors() {
   }
   // Bullet's box overlaps, kept only where the beads are closer than r_i + r_j + skin (the
   // spheres of radius r + skin/2 overlap): about half of them.
+  std::vector<int> oldDiscBeads;  // with the pan's contact state, carried to the new list below
+  oldDiscBeads.swap(discBeads_);
   broadphase_->update(p.position, p.radius, p.lost, halfSkin, candidatePairs_, discBeads_,
                       PairTest::Spheres);
   neighbors_.rebuild(p.size(), candidatePairs_);
@@ -437,17 +522,30 @@ void World::updateNeighbors() {
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!discBead_[i]) continue;
     if (disc_ && disc_->clearWithin(p.position[i], p.radius[i], panReach)) {
-      discBead_[i] = 0;
-      for (std::size_t f = 0; f < kDiscFeatureCount; ++f) {  // as wallForces would, if touching
-        const std::size_t slot = i * wallSlots() + f;
-        if (wallTouching_[slot]) {
-          wallHistory_.reset(slot);
-          wallTouching_[slot] = 0;
-        }
-      }
+      discBead_[i] = 0;  // its pan state is dropped below, as wallForces would reset it
       continue;
     }
     discBeads_.push_back(static_cast<int>(i));
+  }
+  {
+    // The pan's contact state of the beads on both lists (both by increasing index).
+    ContactHistories panHistory;
+    panHistory.withRollingTorque = panHistory_.withRollingTorque;
+    panHistory.assign(discBeads_.size() * kDiscFeatureCount);
+    std::vector<std::uint8_t> panTouching(discBeads_.size() * kDiscFeatureCount, 0);
+    std::size_t a = 0;
+    for (std::size_t m = 0; m < discBeads_.size(); ++m) {
+      while (a < oldDiscBeads.size() && oldDiscBeads[a] < discBeads_[m]) ++a;
+      if (a == oldDiscBeads.size() || oldDiscBeads[a] != discBeads_[m]) continue;
+      for (std::size_t f = 0; f < kDiscFeatureCount; ++f) {
+        const std::size_t from = a * kDiscFeatureCount + f;
+        if (from >= panTouching_.size()) continue;
+        panHistory.set(m * kDiscFeatureCount + f, panHistory_.get(from));
+        panTouching[m * kDiscFeatureCount + f] = panTouching_[from];
+      }
+    }
+    std::swap(panHistory_, panHistory);
+    panTouching_.swap(panTouching);
   }
   positionAtBuild_ = p.position;
   blocks_.build(p.size(), neighbors_, settings_.forceBlockLevels);
@@ -463,7 +561,9 @@ void World::updateNeighbors() {
 }
 
 void World::step() {
-  if (!prepared_ || wallTouching_.size() != particles_.size() * wallSlots()) prepare();
+  if (!prepared_ || preparedBeads_ != particles_.size() ||
+      planeTouching_.size() != particles_.size() * planes_.size())
+    prepare();
   const double dt = settings_.timeStep;
 
   auto t0 = Clock::now();
@@ -633,9 +733,14 @@ void World::integrateSecondHalf() {
         ++diag_.beadsLost;
       p.lost[i] = 1;
       p.fix(i);
-      for (std::size_t s = 0; s < wallSlots(); ++s) {
-        wallHistory_.reset(i * wallSlots() + s);
-        wallTouching_[i * wallSlots() + s] = 0;
+      const std::size_t m = discSlotOf(i);
+      for (std::size_t f = 0; m < discBeads_.size() && f < kDiscFeatureCount; ++f) {
+        panHistory_.reset(m * kDiscFeatureCount + f);
+        panTouching_[m * kDiscFeatureCount + f] = 0;
+      }
+      for (std::size_t w = 0; w < planes_.size(); ++w) {
+        planeHistory_.reset(i * planes_.size() + w);
+        planeTouching_[i * planes_.size() + w] = 0;
       }
       neighborsStale_ = true;
     }
@@ -695,7 +800,7 @@ void World::wallForces(std::size_t beadBegin, std::size_t beadEnd, PairBatch& b,
                        ForceTally& tally) {
   ParticleStore& p = particles_;
   const double dt = settings_.timeStep;
-  const std::size_t slots = wallSlots();
+  const std::size_t planes = planes_.size();
   const Eigen::Vector3d omega = disc_ ? disc_->angularVelocity() : Eigen::Vector3d::Zero();
   std::size_t wallBead[PairBatch::kLanes], wallSlot[PairBatch::kLanes];
   b.count = 0;
@@ -704,11 +809,11 @@ void World::wallForces(std::size_t beadBegin, std::size_t beadEnd, PairBatch& b,
     evaluateWallBatch(pw_, dt, kRolling, b);
     for (int l = 0; l < b.count; ++l) {
       const std::size_t i = wallBead[l], slot = wallSlot[l];
-      Eigen::Vector3d& shear = wallHistory_.shear[slot];
+      Eigen::Vector3d& shear = panHistory_.shear[slot];
       shear = Eigen::Vector3d(b.sx[l], b.sy[l], b.sz[l]);
       if constexpr (kRolling == rolling::Model::Epsd2)
-        wallHistory_.rollingTorque[slot] = Eigen::Vector3d(b.qx[l], b.qy[l], b.qz[l]);
-      wallTouching_[slot] = 1;
+        panHistory_.rollingTorque[slot] = Eigen::Vector3d(b.qx[l], b.qy[l], b.qz[l]);
+      panTouching_[slot] = 1;
       p.force[i] += Eigen::Vector3d(b.fx[l], b.fy[l], b.fz[l]);
       p.torque[i] += Eigen::Vector3d(b.tix[l], b.tiy[l], b.tiz[l]);
       if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += b.budgetI[l];
@@ -725,16 +830,22 @@ void World::wallForces(std::size_t beadBegin, std::size_t beadEnd, PairBatch& b,
     }
     b.count = 0;
   };
+  // The pan's listed beads from beadBegin on (discBeads_ runs by increasing index).
+  std::size_t listed = static_cast<std::size_t>(
+      std::lower_bound(discBeads_.begin(), discBeads_.end(), static_cast<int>(beadBegin)) -
+      discBeads_.begin());
   for (std::size_t i = beadBegin; i < beadEnd; ++i) {
     // The pan, for the beads Bullet pairs with the pan body: its contacts go into a batch for
     // the vectorised law (as wallContact computes them; applied in the same order).
     if (discBead_[i] && !p.lost[i]) {
+      while (static_cast<std::size_t>(discBeads_[listed]) < i) ++listed;  // discBeads_ holds i
+      const std::size_t base = listed * kDiscFeatureCount;
       std::array<WallContact, kDiscFeatureCount> found;
       const int count = disc_->contacts(p.position[i], p.radius[i], found);
       bool inContact[kDiscFeatureCount] = {false, false, false};
       for (int c = 0; c < count; ++c) {
         const WallContact& wc = found[c];
-        const std::size_t slot = i * slots + static_cast<std::size_t>(wc.feature);
+        const std::size_t slot = base + static_cast<std::size_t>(wc.feature);
         inContact[wc.feature] = true;
         const double arm = p.radius[i] - 0.5 * wc.overlap;
         const Eigen::Vector3d relativeVelocity = p.velocity[i] +
@@ -760,12 +871,12 @@ void World::wallForces(std::size_t beadBegin, std::size_t beadEnd, PairBatch& b,
         b.wjy[l] = omega.y();
         b.wjz[l] = omega.z();
         b.invInertiaSum[l] = p.invInertia[i];
-        const Eigen::Vector3d& shear = wallHistory_.shear[slot];
+        const Eigen::Vector3d& shear = panHistory_.shear[slot];
         b.sx[l] = shear.x();
         b.sy[l] = shear.y();
         b.sz[l] = shear.z();
         if constexpr (kRolling == rolling::Model::Epsd2) {
-          const Eigen::Vector3d& q = wallHistory_.rollingTorque[slot];
+          const Eigen::Vector3d& q = panHistory_.rollingTorque[slot];
           b.qx[l] = q.x();
           b.qy[l] = q.y();
           b.qz[l] = q.z();
@@ -773,10 +884,10 @@ void World::wallForces(std::size_t beadBegin, std::size_t beadEnd, PairBatch& b,
         if (b.count == PairBatch::kLanes) flushWalls();
       }
       for (int f = 0; f < kDiscFeatureCount; ++f) {
-        const std::size_t slot = i * slots + static_cast<std::size_t>(f);
-        if (!inContact[f] && wallTouching_[slot]) {
-          wallHistory_.reset(slot);
-          wallTouching_[slot] = 0;
+        const std::size_t slot = base + static_cast<std::size_t>(f);
+        if (!inContact[f] && panTouching_[slot]) {
+          panHistory_.reset(slot);
+          panTouching_[slot] = 0;
         }
       }
     }
@@ -787,23 +898,23 @@ void World::wallForces(std::size_t beadBegin, std::size_t beadEnd, PairBatch& b,
       for (std::size_t w = 0; w < planes_.size(); ++w) {
         const PlaneWall& plane = planes_[w];
         const PairParams& params = plane.particleMaterial ? pp_ : pw_;
-        const std::size_t slot = i * slots + kDiscFeatureCount + w;
+        const std::size_t slot = i * planes + w;
         const double dist = (p.position[i] - plane.point).dot(plane.normal);
         const double overlap = p.radius[i] - dist;
         if (overlap <= 0.0) {
-          if (wallTouching_[slot]) {
-            wallHistory_.reset(slot);
-            wallTouching_[slot] = 0;
+          if (planeTouching_[slot]) {
+            planeHistory_.reset(slot);
+            planeTouching_[slot] = 0;
           }
           continue;
         }
         const WallContact c{static_cast<int>(w), plane.normal, overlap, p.radius[i],
                             p.position[i] - (p.radius[i] - 0.5 * overlap) * plane.normal};
-        ContactHistory history = wallHistory_.get(slot);
+        ContactHistory history = planeHistory_.get(slot);
         wallContact<kRolling>(i, c, params, plane.velocity, Eigen::Vector3d::Zero(), history,
                               tally);
-        wallHistory_.set(slot, history);
-        wallTouching_[slot] = 1;
+        planeHistory_.set(slot, history);
+        planeTouching_[slot] = 1;
       }
     }
   }

@@ -174,6 +174,12 @@ class World {
   void integrateFirstHalf();
   void integrateSecondHalf();
   std::size_t wallSlots() const { return kDiscFeatureCount + planes_.size(); }
+  /// The wall contact state as the checkpoint holds it: N x wallSlots (a bead's pan features,
+  /// then the planes), zero for beads off discBeads_.
+  void denseWallState(std::vector<ContactHistory>& history,
+                      std::vector<std::uint8_t>& touching) const;
+  /// discBeads_'s index of bead i, or discBeads_.size() if it is not listed.
+  std::size_t discSlotOf(std::size_t i) const;
 
   MaterialSet materials_;
   WorldSettings settings_;
@@ -187,13 +193,19 @@ class World {
   /// The runs of pairs Bullet's tiles found at this build (read in place: valid only inside
   /// updateNeighbors, until the broadphase's next update or permute).
   std::vector<PairSpan> candidatePairs_;
-  std::vector<int> discBeads_;
+  std::vector<int> discBeads_;  ///< beads that may reach the pan before the next build, increasing
   std::vector<Eigen::Vector3d> positionAtBuild_;
-  ContactHistories wallHistory_;            ///< (N x wallSlots)
-  std::vector<std::uint8_t> wallTouching_;  ///< (N x wallSlots)
-  ForceBlocks blocks_;                      ///< force-order blocks of the current list
-  std::vector<CrossForce> crossForce_;      ///< (cross pairs) this step's shares for j
-  std::vector<ForceTally> tallies_;         ///< (threads)
+  // The pan's contact state only for the beads of discBeads_ (a quarter of the bed at FD 5 %):
+  // slot m * kDiscFeatureCount + feature for bead discBeads_[m]. A bead leaves the list only
+  // when it cannot touch the pan, so no history is lost while a contact lasts.
+  ContactHistories panHistory_;              ///< (discBeads_ x kDiscFeatureCount)
+  std::vector<std::uint8_t> panTouching_;    ///< (discBeads_ x kDiscFeatureCount)
+  ContactHistories planeHistory_;            ///< (N x planes) slot i * planes + wall
+  std::vector<std::uint8_t> planeTouching_;  ///< (N x planes)
+  std::size_t preparedBeads_ = 0;            ///< bead count at the last prepare or load
+  ForceBlocks blocks_;                       ///< force-order blocks of the current list
+  std::vector<CrossForce> crossForce_;       ///< (cross pairs) this step's shares for j
+  std::vector<ForceTally> tallies_;          ///< (threads)
   /// A thread's scratch for the contact loops, on cache lines of its own.
   struct alignas(64) ThreadScratch {
     PairBatch batch;
