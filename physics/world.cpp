@@ -451,21 +451,12 @@ void World::reorder() {
     for (std::size_t m = 0; m < discBeads_.size(); ++m)
       renamed.emplace_back(newOfOld[static_cast<std::size_t>(discBeads_[m])], m);
     std::sort(renamed.begin(), renamed.end());
-    ContactHistories panHistory;
-    panHistory.withRollingTorque = panHistory_.withRollingTorque;
-    panHistory.assign(panHistory_.size());
-    std::vector<std::uint8_t> panTouching(panTouching_.size());
+    std::vector<std::size_t> from(renamed.size());
     for (std::size_t m = 0; m < renamed.size(); ++m) {
       discBeads_[m] = renamed[m].first;
-      for (std::size_t f = 0; f < kDiscFeatureCount; ++f) {
-        const std::size_t from = renamed[m].second * kDiscFeatureCount + f;
-        if (from >= panTouching_.size()) continue;
-        panHistory.set(m * kDiscFeatureCount + f, panHistory_.get(from));
-        panTouching[m * kDiscFeatureCount + f] = panTouching_[from];
-      }
+      from[m] = renamed[m].second;
     }
-    std::swap(panHistory_, panHistory);
-    panTouching_.swap(panTouching);
+    carryPanState(from);
   }
   const std::size_t planes = planes_.size();
   if (planes > 0) {
@@ -483,6 +474,23 @@ void World::reorder() {
     planeTouching_.swap(planeTouching);
   }
   ++diag_.reorders;
+}
+
+void World::carryPanState(const std::vector<std::size_t>& from) {
+  ContactHistories panHistory;
+  panHistory.withRollingTorque = panHistory_.withRollingTorque;
+  panHistory.assign(from.size() * kDiscFeatureCount);
+  std::vector<std::uint8_t> panTouching(from.size() * kDiscFeatureCount, 0);
+  for (std::size_t m = 0; m < from.size(); ++m) {
+    if (from[m] == kFreshPanState) continue;
+    for (std::size_t f = 0; f < kDiscFeatureCount; ++f) {
+      const std::size_t slot = from[m] * kDiscFeatureCount + f;
+      panHistory.set(m * kDiscFeatureCount + f, panHistory_.get(slot));
+      panTouching[m * kDiscFeatureCount + f] = panTouching_[slot];
+    }
+  }
+  std::swap(panHistory_, panHistory);
+  panTouching_.swap(panTouching);
 }
 
 void World::updateNeighbors() {
@@ -529,23 +537,13 @@ void World::updateNeighbors() {
   }
   {
     // The pan's contact state of the beads on both lists (both by increasing index).
-    ContactHistories panHistory;
-    panHistory.withRollingTorque = panHistory_.withRollingTorque;
-    panHistory.assign(discBeads_.size() * kDiscFeatureCount);
-    std::vector<std::uint8_t> panTouching(discBeads_.size() * kDiscFeatureCount, 0);
+    std::vector<std::size_t> from(discBeads_.size(), kFreshPanState);
     std::size_t a = 0;
     for (std::size_t m = 0; m < discBeads_.size(); ++m) {
       while (a < oldDiscBeads.size() && oldDiscBeads[a] < discBeads_[m]) ++a;
-      if (a == oldDiscBeads.size() || oldDiscBeads[a] != discBeads_[m]) continue;
-      for (std::size_t f = 0; f < kDiscFeatureCount; ++f) {
-        const std::size_t from = a * kDiscFeatureCount + f;
-        if (from >= panTouching_.size()) continue;
-        panHistory.set(m * kDiscFeatureCount + f, panHistory_.get(from));
-        panTouching[m * kDiscFeatureCount + f] = panTouching_[from];
-      }
+      if (a < oldDiscBeads.size() && oldDiscBeads[a] == discBeads_[m]) from[m] = a;
     }
-    std::swap(panHistory_, panHistory);
-    panTouching_.swap(panTouching);
+    carryPanState(from);
   }
   positionAtBuild_ = p.position;
   blocks_.build(p.size(), neighbors_, settings_.forceBlockLevels);

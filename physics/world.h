@@ -178,6 +178,10 @@ class World {
   /// then the planes), zero for beads off discBeads_.
   void denseWallState(std::vector<ContactHistory>& history,
                       std::vector<std::uint8_t>& touching) const;
+  /// Makes the pan's state for a new list of from.size() beads: bead m's slots are those of
+  /// the old list's from[m]-th bead, or fresh for kFreshPanState.
+  void carryPanState(const std::vector<std::size_t>& from);
+  static constexpr std::size_t kFreshPanState = ~std::size_t{0};
   /// discBeads_'s index of bead i, or discBeads_.size() if it is not listed.
   std::size_t discSlotOf(std::size_t i) const;
 
