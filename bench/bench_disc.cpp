@@ -56,6 +56,23 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
+/// The timed steps of one round, each followed by the numerical guards as `discsim run` calls
+/// them; their time is added to `guard` (unit: s). False if a guard fired. Never inlined, so that
+/// bench/profile-instructions can count the instructions of exactly these steps (callgrind's
+/// --toggle-collect=*timedSteps*), without the filling, settling and warm-up.
+[[gnu::noinline]] bool timedSteps(Variant& v, long steps, double& guard) {
+  for (long s = 0; s < steps; ++s) {
+    v.world->step();
+    const auto g0 = std::chrono::steady_clock::now();
+    if (const discsim::HealthReport r = v.health->check(*v.world)) {
+      std::fprintf(stderr, "health check fired: %s\n", r.message.c_str());
+      return false;
+    }
+    guard += std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -144,16 +161,7 @@ int main(int argc, char** argv) {
       const auto t0 = std::chrono::steady_clock::now();
       const double cpu0 = processCpuSeconds();
       double guard = 0.0;
-      for (long s = 0; s < stepsPerRound; ++s) {
-        v.world->step();
-        // The numerical guards, as `discsim run` calls them after every step.
-        const auto g0 = std::chrono::steady_clock::now();
-        if (const discsim::HealthReport r = v.health->check(*v.world)) {
-          std::fprintf(stderr, "health check fired: %s\n", r.message.c_str());
-          return 4;
-        }
-        guard += std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
-      }
+      if (!timedSteps(v, stepsPerRound, guard)) return 4;
       v.cpu.push_back(processCpuSeconds() - cpu0);
       v.guard.push_back(guard);
       const double wall =

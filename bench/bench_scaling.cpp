@@ -8,6 +8,12 @@
 // heap the world holds after the timed steps (malloc's bytes in use, heapB/bead), which the
 // resident size overstates when freed memory of the filling stays mapped.
 //
+// pp/bead and pw/bead: bead-bead contacts per bead (each once, as contacts_per_bead in a run's
+// results) and bead-wall contacts per bead, averaged over the timed steps; a deeper bed in a
+// larger pan has more of them. ns/contact: the wall time per step over the step's contacts (both
+// kinds), the cost of a unit of work: the bead count's own effect on the cost, apart from the
+// physics putting more contacts on each bead.
+//
 // step1_s: the first step, which makes the broadphase and inserts every bead (start-up cost).
 // The pan speed: 10 rpm at every size (--similarity rpm), or scaled from 10 rpm at the study's
 // pan so that the Froude number omega^2 R / g stays that of the study (--similarity froude, the
@@ -57,8 +63,8 @@ double heapInUseBytes() {
 }
 
 struct Result {
-  double beads, diameter, rpm, firstStep, rate, usPerStep, pairsPerBead, stepsPerBuild, peakPerBead,
-      residentPerBead, heapPerBead;
+  double beads, diameter, rpm, firstStep, rate, usPerStep, pairsPerBead, ppPerBead, pwPerBead,
+      nsPerContact, stepsPerBuild, peakPerBead, residentPerBead, heapPerBead;
 };
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
@@ -93,7 +99,13 @@ Result measure(long target, int threads, double settle, double warmup, double se
   const discsim::StepDiagnostics d0 = world->diagnostics();
   const long steps = std::max(1L, std::lround(seconds / c.world.timeStep));
   const auto t0 = std::chrono::steady_clock::now();
-  for (long s = 0; s < steps; ++s) world->step();
+  double pp = 0.0, pw = 0.0;  // contacts summed over the timed steps
+  for (long s = 0; s < steps; ++s) {
+    world->step();
+    const discsim::StepDiagnostics& now = world->diagnostics();
+    pp += now.contactsPP;
+    pw += now.contactsPW;
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const discsim::StepDiagnostics& d = world->diagnostics();
   const double n = static_cast<double>(world->particles().size());
@@ -105,6 +117,9 @@ Result measure(long target, int threads, double settle, double warmup, double se
           n * static_cast<double>(steps) / wall,
           1e6 * wall / static_cast<double>(steps),
           d.candidatePairsPerBead,
+          pp / (n * static_cast<double>(steps)),
+          pw / (n * static_cast<double>(steps)),
+          pp + pw > 0.0 ? 1e9 * wall / (pp + pw) : 0.0,
           builds > 0 ? static_cast<double>(steps) / static_cast<double>(builds) : 0.0,
           1024.0 * static_cast<double>(maxRssKiB() - before) / n,
           1024.0 * static_cast<double>(currentRssKiB() - before) / n,
@@ -148,11 +163,11 @@ int main(int argc, char** argv) {
   app.add_option("--measure", seconds, "timed simulated time, s")->capture_default_str();
   if (const auto code = discsim::parseCommandLine(app, argc, argv)) return *code;
 
-  std::printf("%8s %7s %6s %8s %11s %9s %10s %10s %10s %10s %10s\n", "beads", "D_m", "rpm",
-              "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "steps/bld", "B/bead", "peakB/bead",
-              "heapB/bead");
+  std::printf("%8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %10s %10s %10s\n", "beads", "D_m",
+              "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead", "pw/bead",
+              "ns/contact", "steps/bld", "B/bead", "peakB/bead", "heapB/bead");
   std::fflush(stdout);
-  double reference = 0.0;
+  double reference = 0.0, referenceContact = 0.0;
   for (long target : sizes) {
     int fds[2];
     if (pipe(fds) != 0) return 1;
@@ -180,13 +195,15 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_scaling: the run with %ld beads failed\n", target);
       return 1;
     }
-    if (reference == 0.0) reference = r.rate;
+    if (reference == 0.0) reference = r.rate, referenceContact = r.nsPerContact;
     std::printf(
-        "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %10.1f %10.0f %10.0f %10.0f   (%.0f %% of "
-        "the first)\n",
+        "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %10.0f %10.0f "
+        "%10.0f  "
+        "(%.0f %% of the first's rate; %.0f %% of its speed per contact)\n",
         r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep, r.pairsPerBead,
-        r.stepsPerBuild, r.residentPerBead, r.peakPerBead, r.heapPerBead,
-        100.0 * r.rate / reference);
+        r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.residentPerBead, r.peakPerBead,
+        r.heapPerBead, 100.0 * r.rate / reference,
+        r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
     std::fflush(stdout);
   }
   return 0;
