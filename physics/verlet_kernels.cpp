@@ -66,10 +66,13 @@ template <bool kEdem>
     const double* __restrict f, const double* __restrict t, const double* __restrict invMass,
     const double* __restrict invInertia, const double* __restrict budget,
     const std::uint8_t* __restrict retired, std::uint8_t* __restrict out, const PanBounds* pan,
+    const double* __restrict mass, const double* __restrict inertia, const double* gravity,
+    double* __restrict kinetic, double* __restrict gravityDot, double* __restrict specific,
     std::size_t begin, std::size_t end, double dt) {
   const double half = 0.5 * dt;
   const bool hasPan = pan != nullptr;
   const PanBounds bounds = hasPan ? *pan : PanBounds{};
+  const double gx = gravity[0], gy = gravity[1], gz = gravity[2];
   for (std::size_t i = begin; i < end; ++i) {
     const std::size_t c = 3 * i;
     const double k = half * invMass[i];
@@ -99,6 +102,14 @@ template <bool kEdem>
     const bool escaped = hasPan & (invMass[i] > 0.0) & !inside;
     const std::uint8_t code = !allFinite ? 1 : (escaped ? 2 : 0);
     out[i] = retired[i] == 0 ? code : 0;
+    // World's energy terms, operation for operation as Eigen evaluated them there:
+    // 0.5 * m * v.squaredNorm() + 0.5 * I * w.squaredNorm(), m * g.dot(x), and e / m
+    // (squaredNorm and dot sum as (x + y) + z).
+    const double e = 0.5 * mass[i] * ((vx * vx + vy * vy) + vz * vz) +
+                     0.5 * inertia[i] * ((wx * wx + wy * wy) + wz * wz);
+    kinetic[i - begin] = e;
+    gravityDot[i - begin] = mass[i] * ((gx * x[c] + gy * x[c + 1]) + gz * x[c + 2]);
+    specific[i - begin] = e / mass[i];
   }
 }
 
@@ -117,15 +128,17 @@ DISCSIM_CLONES void firstHalfPlain(const BeadArrays& a, std::size_t b, std::size
 }
 DISCSIM_CLONES void secondHalfEdem(const BeadArrays& a, const std::uint8_t* lost,
                                    const PanBounds* pan, std::size_t b, std::size_t e, double dt,
-                                   std::uint8_t* status) {
+                                   std::uint8_t* status, const double* g, const BeadEnergies& u) {
   secondHalfBody<true>(a.position, a.velocity, a.angularVelocity, a.force, a.torque, a.invMass,
-                       a.invInertia, a.rollingBudget, lost, status, pan, b, e, dt);
+                       a.invInertia, a.rollingBudget, lost, status, pan, a.mass, a.inertia, g,
+                       u.kinetic, u.gravityDot, u.specific, b, e, dt);
 }
 DISCSIM_CLONES void secondHalfPlain(const BeadArrays& a, const std::uint8_t* lost,
                                     const PanBounds* pan, std::size_t b, std::size_t e, double dt,
-                                    std::uint8_t* status) {
+                                    std::uint8_t* status, const double* g, const BeadEnergies& u) {
   secondHalfBody<false>(a.position, a.velocity, a.angularVelocity, a.force, a.torque, a.invMass,
-                        a.invInertia, a.rollingBudget, lost, status, pan, b, e, dt);
+                        a.invInertia, a.rollingBudget, lost, status, pan, a.mass, a.inertia, g,
+                        u.kinetic, u.gravityDot, u.specific, b, e, dt);
 }
 }  // namespace
 
@@ -138,11 +151,12 @@ void firstHalf(const BeadArrays& a, std::size_t begin, std::size_t end, double d
 }
 
 void secondHalf(const BeadArrays& a, const std::uint8_t* lost, const PanBounds* pan,
-                std::size_t begin, std::size_t end, double dt, bool edem, std::uint8_t* status) {
+                std::size_t begin, std::size_t end, double dt, bool edem, std::uint8_t* status,
+                const double gravity[3], const BeadEnergies& energies) {
   if (edem)
-    secondHalfEdem(a, lost, pan, begin, end, dt, status);
+    secondHalfEdem(a, lost, pan, begin, end, dt, status, gravity, energies);
   else
-    secondHalfPlain(a, lost, pan, begin, end, dt, status);
+    secondHalfPlain(a, lost, pan, begin, end, dt, status, gravity, energies);
 }
 
 }  // namespace discsim::verlet

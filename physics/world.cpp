@@ -640,9 +640,9 @@ verlet::BeadArrays World::beadArrays() {
   static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));
   ParticleStore& p = particles_;
   auto flat = [](auto& v) { return reinterpret_cast<double*>(v.data()); };
-  return {flat(p.position),    flat(p.velocity),       flat(p.angularVelocity),
-          flat(p.force),       flat(p.torque),         p.invMass.data(),
-          p.invInertia.data(), p.rollingBudget.data(), flat(positionAtBuild_)};
+  return {flat(p.position),       flat(p.velocity), flat(p.angularVelocity), flat(p.force),
+          flat(p.torque),         p.invMass.data(), p.invInertia.data(),     p.rollingBudget.data(),
+          flat(positionAtBuild_), p.mass.data(),    p.inertia.data()};
 }
 
 void World::integrateFirstHalf() {
@@ -688,28 +688,35 @@ void World::integrateSecondHalf() {
   const std::size_t chunks = beadChunks();
   chunkSums_.assign(chunks, ChunkSums{});
   beadStatus_.resize(n);
+  const double gravity[3] = {g.x(), g.y(), g.z()};
   forEachBeadRange([&](std::size_t begin, std::size_t end, int) {
     addCrossShares(begin, end);
-    verlet::secondHalf(arrays, p.lost.data(), disc_ ? &pan : nullptr, begin, end, dt, edem,
-                       beadStatus_.data());
-    for (std::size_t chunkBegin = begin; chunkBegin < end; chunkBegin += kBeadChunk) {
-      ChunkSums sums;
-      for (std::size_t i = chunkBegin; i < std::min(end, chunkBegin + kBeadChunk); ++i) {
-        if (p.lost[i]) continue;
-        if (beadStatus_[i] != 0) {
-          ++sums.flagged;
-          continue;
+    // In pieces of whole chunks (ranges start on a chunk), the kernel's per-bead energy terms on
+    // the stack; each chunk sums them in bead order, as before the kernel made them.
+    constexpr std::size_t kPiece = 8 * kBeadChunk;
+    double kinetic[kPiece], gravityDot[kPiece], specific[kPiece];
+    const verlet::BeadEnergies energies{kinetic, gravityDot, specific};
+    for (std::size_t from = begin; from < end; from += kPiece) {
+      const std::size_t to = std::min(end, from + kPiece);
+      verlet::secondHalf(arrays, p.lost.data(), disc_ ? &pan : nullptr, from, to, dt, edem,
+                         beadStatus_.data(), gravity, energies);
+      for (std::size_t chunkBegin = from; chunkBegin < to; chunkBegin += kBeadChunk) {
+        ChunkSums sums;
+        for (std::size_t i = chunkBegin; i < std::min(to, chunkBegin + kBeadChunk); ++i) {
+          if (p.lost[i]) continue;
+          if (beadStatus_[i] != 0) {
+            ++sums.flagged;
+            continue;
+          }
+          const std::size_t k = i - from;
+          sums.kinetic += kinetic[k];
+          sums.potential -= gravityDot[k];
+          sums.mass += p.mass[i];
+          if (specific[k] > sums.maxSpecific)
+            sums.maxSpecific = specific[k], sums.maxBead = static_cast<long>(i);
         }
-        const double e = 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
-                         0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
-        sums.kinetic += e;
-        sums.potential -= p.mass[i] * g.dot(p.position[i]);
-        sums.mass += p.mass[i];
-        const double specific = e / p.mass[i];
-        if (specific > sums.maxSpecific)
-          sums.maxSpecific = specific, sums.maxBead = static_cast<long>(i);
+        chunkSums_[chunkBegin / kBeadChunk] = sums;
       }
-      chunkSums_[chunkBegin / kBeadChunk] = sums;
     }
   });
   ChunkSums total;

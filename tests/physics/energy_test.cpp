@@ -4,8 +4,10 @@
 // kinetic + gravitational + elastic (Hertz U = (2/5) F delta) must only fluctuate, not drift.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -95,6 +97,77 @@ TEST(Energy, ElasticFrictionlessGasInClosedBoxConservesEnergy) {
   // Every bead is still inside the box.
   for (const auto& x : w.particles().position)
     ASSERT_TRUE((x.array() > 0.0).all() && (x.array() < L).all());
+}
+
+// The energy sums World reports are those of its beads: the kinetic energy (m |v|^2 + I |w|^2) / 2,
+// the potential -m g.x, the mass and the largest kinetic energy over m, each summed per 64-bead
+// chunk in bead order and then over the chunks (README: energies per 64-bead chunk), bit for
+// bit, on 1 and 2 threads. The vectorised second half-step makes the per-bead terms and World
+// sums them in pieces of 512 beads: a bead summed twice, left out or read from the wrong place in
+// its piece, a wrong term or factor, changes the sums. (A last-bit difference in one bead's term
+// is mostly lost in the rounding of its chunk's sum: the kernel computes each term with the
+// operations of the formula below, in its order, so that none arises.) 1 100 beads: two pieces
+// and part of a third, in 18 chunks; one bead fixed (kept in) and one retired (left out).
+TEST(Energy, SumsAreThoseOfTheBeadsChunkByChunk) {
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE(threads);
+    MaterialSet ms = studyMeasuredSet();
+    WorldSettings s;
+    s.timeStep = 4.0e-5;
+    s.threads = threads;
+    World w(ms, s);
+    w.addPlane(PlaneWall{{0, 0, 0}, {0, 0, 1}});
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    const double pitch = 2.3 * kBeadRadius;
+    for (int n = 0; n < 1100; ++n) {
+      const Eigen::Vector3d x(pitch * (n % 10), pitch * ((n / 10) % 10), pitch * (1 + n / 100));
+      const std::size_t i =
+          w.particles().add(x, kBeadRadius * (1.05 + 0.05 * unit(rng)), ms.particle.density,
+                            0.3 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
+      w.particles().angularVelocity[i] = 50.0 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    }
+    w.particles().fix(5);
+    for (int k = 0; k < 40; ++k) w.step();
+    // A bead, alone 1 m above the others, goes non-finite: it is retired and takes part in
+    // nothing from now on.
+    w.particles().position[700].z() += 1.0;
+    w.invalidateNeighbors();
+    w.step();
+    w.particles().velocity[700].x() = std::numeric_limits<double>::quiet_NaN();
+    for (int k = 0; k < 3; ++k) w.step();
+
+    const ParticleStore& p = w.particles();
+    const StepDiagnostics& d = w.diagnostics();
+    ASSERT_EQ(d.nonFinite, 1);
+    ASSERT_EQ(std::count(p.lost.begin(), p.lost.end(), 1), 1);
+    const Eigen::Vector3d g = s.gravity;
+    double kinetic = 0.0, potential = 0.0, mass = 0.0, maxSpecific = 0.0;
+    long maxBead = -1;
+    for (std::size_t c = 0; c < p.size(); c += 64) {
+      double ck = 0.0, cp = 0.0, cm = 0.0, cs = 0.0;
+      long cb = -1;
+      for (std::size_t i = c; i < std::min(p.size(), c + 64); ++i) {
+        if (p.lost[i]) continue;
+        const double e = 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
+                         0.5 * p.inertia[i] * p.angularVelocity[i].squaredNorm();
+        ck += e;
+        cp -= p.mass[i] * g.dot(p.position[i]);
+        cm += p.mass[i];
+        if (e / p.mass[i] > cs) cs = e / p.mass[i], cb = static_cast<long>(i);
+      }
+      kinetic += ck;
+      potential += cp;
+      mass += cm;
+      if (cs > maxSpecific) maxSpecific = cs, maxBead = cb;
+    }
+    EXPECT_GT(kinetic, 0.0);
+    EXPECT_EQ(d.kineticEnergy, kinetic);
+    EXPECT_EQ(d.potentialEnergy, potential);
+    EXPECT_EQ(d.activeMass, mass);
+    EXPECT_EQ(d.maxSpecificKinetic, maxSpecific);
+    EXPECT_EQ(d.maxSpecificKineticBead, maxBead);
+  }
 }
 
 }  // namespace
