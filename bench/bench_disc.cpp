@@ -115,6 +115,12 @@ int main(int argc, char** argv) {
   app.add_option("--reps", reps, "timed rounds per variant (median reported)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  long keepArraysBelow = static_cast<long>(discsim::WorldSettings{}.keepBuildArraysBelow);
+  app.add_option("--keep-arrays-below", keepArraysBelow,
+                 "list builds reuse the last build's arrays below this many beads (0 = never: "
+                 "freed after each build, less memory)")
+      ->check(CLI::Range(0L, 1000000000L))
+      ->capture_default_str();
   if (const auto code = discsim::parseCommandLine(app, argc, argv)) return *code;
 
   std::vector<Variant> variants;
@@ -144,6 +150,7 @@ int main(int argc, char** argv) {
                                                       : discsim::BroadphaseFrame::Auto;
             v.c.world.threads = t;
             v.c.world.broadphaseTiles = tiles;
+            v.c.world.keepBuildArraysBelow = static_cast<std::size_t>(keepArraysBelow);
             std::fprintf(stderr, "preparing FD %.2f %% skin %.2f mm %s tiles %d, %d thread(s)...\n",
                          fd, skin * 1e3, b.c_str(), tiles, t);
             v.world = discsim::makeDiscWorld(v.c);

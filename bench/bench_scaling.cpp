@@ -69,7 +69,7 @@ struct Result {
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
                discsim::BroadphaseKind broadphase, bool froude, discsim::BroadphaseFrame frame,
-               int tiles) {
+               int tiles, std::size_t keepArraysBelow) {
   const double scale = std::cbrt(static_cast<double>(target) / 4306.0);
   const double rpm = froude ? 10.0 / std::sqrt(scale) : 10.0;
   discsim::CaseConfig config;
@@ -84,6 +84,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   c.world.broadphase = broadphase;
   c.world.broadphaseFrame = frame;
   c.world.broadphaseTiles = tiles;
+  c.world.keepBuildArraysBelow = keepArraysBelow;
   const long before = currentRssKiB();
   const double heapBefore = heapInUseBytes();
   auto world = discsim::makeDiscWorld(c);
@@ -158,6 +159,12 @@ int main(int argc, char** argv) {
                  "per 6 000 beads)")
       ->check(CLI::Range(0, discsim::BulletBroadphase::kMaxTiles))
       ->capture_default_str();
+  long keepArraysBelow = static_cast<long>(discsim::WorldSettings{}.keepBuildArraysBelow);
+  app.add_option("--keep-arrays-below", keepArraysBelow,
+                 "list builds reuse the last build's arrays below this many beads (0 = never: "
+                 "freed after each build, less memory)")
+      ->check(CLI::Range(0L, 1000000000L))
+      ->capture_default_str();
   app.add_option("--settle", settle, "settling time (cap), s")->capture_default_str();
   app.add_option("--warmup", warmup, "spinning before timing, s")->capture_default_str();
   app.add_option("--measure", seconds, "timed simulated time, s")->capture_default_str();
@@ -181,7 +188,7 @@ int main(int argc, char** argv) {
                                frame == "lab"   ? discsim::BroadphaseFrame::Lab
                                : frame == "pan" ? discsim::BroadphaseFrame::Pan
                                                 : discsim::BroadphaseFrame::Auto,
-                               tiles);
+                               tiles, static_cast<std::size_t>(keepArraysBelow));
       if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(1);
       _exit(0);
     }

@@ -90,9 +90,6 @@ class BulkSweepAndPrune : public bt32BitAxisSweep3 {
  public:
   using bt32BitAxisSweep3::bt32BitAxisSweep3;
 
-  /// The proxy of a handle id (a pair's id in SweepPairCache).
-  btBroadphaseProxy* proxyOf(std::uint32_t id) const { return getHandle(id); }
-
   struct NewProxy {
     btVector3 min, max;
     void* owner;
@@ -190,6 +187,11 @@ struct Tile {
   };
   std::vector<Member> members;
   static bool byBead(const Member& a, const Member& b) { return a.bead < b.bead; }
+  /// Sweep and prune only: the bead (or kDiscIndex) of each handle id, set at each update from
+  /// the members, so that the read-out looks a pair's beads up in 4 bytes a handle instead of in
+  /// Bullet's 128-byte handles (scattered: a cache miss per lookup). Stale for free handles,
+  /// which hold no pairs.
+  std::vector<int> beadOfHandle;
   int capacity = 0;  ///< sweep and prune handles (0: no limit)
   // The region, on the two cut axes (Bullet units): lo[a] <= x < hi[a].
   double lo[2] = {-HUGE_VAL, -HUGE_VAL}, hi[2] = {HUGE_VAL, HUGE_VAL};
@@ -493,14 +495,19 @@ struct BulletBroadphase::Impl {
     std::inplace_merge(t.members.begin(), t.members.begin() + static_cast<long>(write),
                        t.members.end(), Tile::byBead);
     bp->calculateOverlappingPairs(&dispatcher);
+    if (t.sweepPairs) {
+      t.beadOfHandle.resize(static_cast<std::size_t>(t.capacity));
+      for (const Tile::Member& m : t.members)
+        t.beadOfHandle[static_cast<std::size_t>(m.proxy->m_uniqueId)] = static_cast<int>(m.bead);
+      if (t.disc) t.beadOfHandle[static_cast<std::size_t>(t.disc->m_uniqueId)] = kDiscIndex;
+    }
 
     // Read-out: a pair is this tile's if its lower bead lives here, a pan pair if its bead does.
     t.pairs.clear();
     t.discBeads.clear();
     t.beadBead = 0;
     const int self = static_cast<int>(k);
-    auto take = [&](const btBroadphaseProxy* p, const btBroadphaseProxy* q) {
-      int i = indexOf(p), j = indexOf(q);
+    auto take = [&](int i, int j) {
       if (i == kDiscIndex || j == kDiscIndex) {
         const std::size_t bead = static_cast<std::size_t>(i == kDiscIndex ? j : i);
         if (!outOfPlay[bead] && home[bead] == self) t.discBeads.push_back(static_cast<int>(bead));
@@ -517,12 +524,13 @@ struct BulletBroadphase::Impl {
       t.pairs.emplace_back(i, j);
     };
     if (t.sweepPairs) {
-      const auto* sap = static_cast<const BulkSweepAndPrune*>(bp);
+      const int* beadOf = t.beadOfHandle.data();
       t.sweepPairs->pairs.forEach(
-          [&](std::uint32_t a, std::uint32_t b) { take(sap->proxyOf(a), sap->proxyOf(b)); });
+          [&](std::uint32_t a, std::uint32_t b) { take(beadOf[a], beadOf[b]); });
     } else {
       const btBroadphasePairArray& pairs = bp->getOverlappingPairCache()->getOverlappingPairArray();
-      for (int p = 0; p < pairs.size(); ++p) take(pairs[p].m_pProxy0, pairs[p].m_pProxy1);
+      for (int p = 0; p < pairs.size(); ++p)
+        take(indexOf(pairs[p].m_pProxy0), indexOf(pairs[p].m_pProxy1));
     }
   }
 };

@@ -60,10 +60,9 @@ void NeighborList::rebuild(std::size_t n, std::span<const PairSpan> parts) {
   partner.swap(scratchPartner_);
   std::swap(history, scratchHistory_);
   touching.swap(scratchTouching_);
-  // The old list (its histories, 24 or 48 bytes a pair, its partners, flags and offsets) is not
-  // kept between rebuilds: fresh arrays each time cost a few page faults per rebuild and save
-  // ~100-180 bytes per bead.
-  releaseScratch();
+  // The old list (its histories, 24 or 48 bytes a pair, its partners, flags and offsets) is
+  // kept for the next rebuild's storage only if asked (keepScratch): ~100-180 bytes per bead.
+  if (!keepScratch) releaseScratch();
 }
 
 void NeighborList::releaseScratch() {
@@ -126,7 +125,7 @@ void NeighborList::permute(const std::vector<int>& newOfOld) {
   partner.swap(scratchPartner_);
   std::swap(history, scratchHistory_);
   touching.swap(scratchTouching_);
-  releaseScratch();
+  if (!keepScratch) releaseScratch();
 }
 
 }  // namespace discsim

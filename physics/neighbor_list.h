@@ -34,7 +34,11 @@ struct NeighborList {
   /// order flips (new i > new j) has its history negated: the shear spring and the epsd2 torque
   /// are kept for bead i against bead j.
   void permute(const std::vector<int>& newOfOld);
-  /// Bytes the scratch arrays hold between calls (0: rebuild and permute free them).
+  /// Keep the scratch arrays (after a rebuild or permute: the previous list's) for the next
+  /// call, which then reuses their storage; by default they are freed (no memory held between
+  /// calls, but fresh pages to fault in at each call). Either way gives the same list.
+  bool keepScratch = false;
+  /// Bytes the scratch arrays hold between calls (0 unless keepScratch).
   std::size_t scratchBytes() const;
 
  private:

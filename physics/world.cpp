@@ -495,6 +495,11 @@ void World::carryPanState(const std::vector<std::size_t>& from) {
 
 void World::updateNeighbors() {
   const auto t0 = Clock::now();
+  std::size_t active = 0;
+  for (auto l : particles_.lost) active += l ? 0 : 1;
+  // Small beds keep the last build's arrays for this one (WorldSettings::keepBuildArraysBelow).
+  const bool keepArrays = active < settings_.keepBuildArraysBelow;
+  neighbors_.keepScratch = keepArrays;
   // Re-sort the beads in space every reorderInterval builds (at the first build too), so that
   // the force blocks stay compact and partners stay close in memory as the bed mixes.
   if (settings_.reorderInterval > 0 && diag_.listBuilds % settings_.reorderInterval == 0) reorder();
@@ -517,10 +522,10 @@ void World::updateNeighbors() {
   broadphase_->update(p.position, p.radius, p.lost, halfSkin, candidatePairs_, discBeads_,
                       PairTest::Spheres);
   neighbors_.rebuild(p.size(), candidatePairs_);
-  // The list holds the pairs now: the tiles' copies and Bullet's per-bead scratch are not kept
-  // between builds.
+  // The list holds the pairs now: the tiles' copies and Bullet's per-bead scratch are kept
+  // between builds only in small beds.
   candidatePairs_.clear();
-  broadphase_->releaseOutput();
+  if (!keepArrays) broadphase_->releaseOutput();
   // The pan's beads, flagged, then listed by increasing index. Bullet pairs with the pan every
   // bead inside its box, the whole bed; those that cannot reach the pan's surface before the next
   // build (clear of it by more than the half skin any bead may move) are left out.
@@ -550,8 +555,6 @@ void World::updateNeighbors() {
   maxDisplacement2_ = 0.0;
   neighborsStale_ = false;
   ++diag_.listBuilds;
-  std::size_t active = 0;
-  for (auto l : p.lost) active += l ? 0 : 1;
   const double beads = static_cast<double>(std::max<std::size_t>(active, 1));
   diag_.candidatePairsPerBead = static_cast<double>(neighbors_.pairCount()) / beads;
   diag_.cachePairsPerBead = static_cast<double>(broadphase_->stats().cachePairs) / beads;

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <map>
 #include <random>
+#include <set>
 
 #include "physics/disc_setup.h"
 #include "physics/neighbor_list.h"
@@ -125,6 +126,62 @@ TEST(ForceBlocks, CrossPairsAreIndexedByPartnerInRowOrder) {
   for (std::size_t j = 0; j < n; ++j)
     for (int c = blocks.crossStart[j]; c + 1 < blocks.crossStart[j + 1]; ++c)
       EXPECT_LT(blocks.crossPair[c], blocks.crossPair[c + 1]);
+}
+
+// A list that keeps its scratch arrays for reuse (keepScratch) builds the same lists as one that
+// frees them: reused storage holds the list before last, whose springs and flags must not leak
+// into the pairs new to a rebuild.
+TEST(NeighborList, KeptScratchGivesTheListsOfFreedScratch) {
+  const std::size_t n = 300;
+  NeighborList kept, freed;
+  kept.keepScratch = true;
+  for (NeighborList* list : {&kept, &freed}) list->history.withRollingTorque = true;
+  auto expectSame = [&](const char* what) {
+    ASSERT_EQ(kept.rowStart, freed.rowStart) << what;
+    ASSERT_EQ(kept.partner, freed.partner) << what;
+    ASSERT_EQ(kept.touching, freed.touching) << what;
+    for (std::size_t k = 0; k < freed.pairCount(); ++k) {
+      ASSERT_EQ(kept.history.shear[k], freed.history.shear[k]) << what << " pair " << k;
+      ASSERT_EQ(kept.history.rollingTorque[k], freed.history.rollingTorque[k]) << what;
+    }
+  };
+  std::size_t fresh = 0;  // pairs new to a rebuild, whose history must start at zero
+  for (unsigned round = 0; round < 6; ++round) {
+    // Every pair gets a nonzero spring and flag, so a stale one would show in a reused slot.
+    for (NeighborList* list : {&kept, &freed})
+      for (std::size_t k = 0; k < list->pairCount(); ++k) {
+        list->history.shear[k] = Eigen::Vector3d(round + 1.0, k, 1.0);
+        list->history.rollingTorque[k] = Eigen::Vector3d(0.5, round, k);
+        list->touching[k] = 1;
+      }
+    // Another cloud each round (and other cut-offs), so pairs come and go.
+    const std::vector<std::pair<int, int>> pairs =
+        closePairs(randomCloud(n, 11 + round % 3), 0.08 + 0.01 * round);
+    std::set<std::pair<int, int>> before;
+    for (std::size_t i = 0; i + 1 < kept.rowStart.size(); ++i)
+      for (int k = kept.rowStart[i]; k < kept.rowStart[i + 1]; ++k)
+        before.emplace(static_cast<int>(i), kept.partner[k]);
+    kept.rebuild(n, pairs);
+    freed.rebuild(n, pairs);
+    expectSame("rebuild");
+    for (std::size_t i = 0; i < n; ++i)
+      for (int k = kept.rowStart[i]; k < kept.rowStart[i + 1]; ++k)
+        if (!before.count({static_cast<int>(i), kept.partner[k]})) {
+          ++fresh;
+          ASSERT_EQ(kept.history.shear[k], Eigen::Vector3d::Zero());
+          ASSERT_EQ(kept.touching[k], 0);
+        }
+    if (round % 2 == 1) {
+      std::vector<int> newOfOld(n);
+      for (std::size_t i = 0; i < n; ++i) newOfOld[i] = static_cast<int>((i * 7 + round) % n);
+      kept.permute(newOfOld);
+      freed.permute(newOfOld);
+      expectSame("permute");
+    }
+  }
+  EXPECT_GT(fresh, 100u);
+  EXPECT_GT(kept.scratchBytes(), 0u);  // the list before last, held for the next call
+  EXPECT_EQ(freed.scratchBytes(), 0u);
 }
 
 TEST(NeighborListPermute, KeepsEveryPairAndFlipsTheHistoryOfReversedPairs) {

@@ -20,8 +20,10 @@ struct Outcome {
   int tiles;  ///< sweep-and-prune tiles in use
 };
 
-Outcome runWith(int threads, rolling::Model model, int blockLevels = 1, int tiles = 0) {
+Outcome runWith(int threads, rolling::Model model, int blockLevels = 1, int tiles = 0,
+                std::size_t keepArraysBelow = WorldSettings{}.keepBuildArraysBelow) {
   DiscCase c;
+  c.world.keepBuildArraysBelow = keepArraysBelow;
   c.world.broadphaseTiles = tiles;
   c.world.forceBlockLevels = blockLevels;
   c.fillFraction = 0.012;  // ~1 000 beads: several chunks of work per loop
@@ -78,6 +80,19 @@ TEST(Threads, BroadphaseTilesGiveTheSameBits) {
   EXPECT_EQ(one.hash, four.hash);
   EXPECT_EQ(one.hash, perThread.hash);
   EXPECT_EQ(one.contacts, four.contacts);
+}
+
+// Whether a list build reuses the last build's arrays or maps fresh ones (a memory setting) leaves
+// the bits alone, with epsd2's rolling springs carried too, and on two tiles.
+TEST(Threads, KeptOrFreedBuildArraysGiveTheSameBits) {
+  for (int threads : {1, 2}) {
+    const Outcome kept = runWith(threads, rolling::Model::Epsd2, 1, 0, 1u << 30);
+    const Outcome freed = runWith(threads, rolling::Model::Epsd2, 1, 0, 0);
+    EXPECT_GT(kept.contacts, 500);
+    EXPECT_EQ(kept.hash, freed.hash) << threads << " thread(s)";
+    EXPECT_EQ(kept.kinetic, freed.kinetic);
+    EXPECT_EQ(kept.contacts, freed.contacts);
+  }
 }
 
 TEST(Threads, PoolRunsTheJobOnceOnEveryThread) {
