@@ -13,9 +13,13 @@
 //
 //   bench_disc [--fd 2,5] [--ai 50] [--rs 10] [--warmup 1.0] [--measure 0.5] [--skin 2e-3]
 //              [--broadphase sap,dbvt,sap-lab,sap-pan,...] [--tiles 0,1,2] [--threads 1,2]
-//              [--reps 5]
+//              [--reps 5] [--core-probe]
+#include <pthread.h>
+#include <sched.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -23,6 +27,7 @@
 #include <memory>
 #include <numbers>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "case_file.h"
@@ -73,6 +78,92 @@ double median(std::vector<double> v) {
   return true;
 }
 
+/// Time per element of a streaming update of a 160 KB array (it stays in a core's L2 cache) on
+/// CPU `cpu`, from a thread pinned there (unit: ns), or -1 if the thread cannot be pinned. On a
+/// shared VM the cores' speeds differ and drift over minutes, most in such memory-bound loops;
+/// a two-thread step waits for the slower core at each barrier, so this puts a number on it.
+double coreProbe(int cpu) {
+  double result = -1.0;
+  std::thread probe([&] {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cpu, &set);
+    if (pthread_setaffinity_np(pthread_self(), sizeof set, &set) != 0) return;
+    std::vector<double> a(20000, 1.0);
+    constexpr int kPasses = 5000;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int r = 0; r < kPasses; ++r) {
+      for (double& x : a) x = x * 1.0000001 + 1e-12;
+      asm volatile("" : : "r"(a.data()) : "memory");  // keep every pass
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    result = 1e9 * s / (static_cast<double>(kPasses) * static_cast<double>(a.size()));
+  });
+  probe.join();
+  return result;
+}
+
+/// Round trip of one cache line between threads pinned to CPUs a and b (unit: ns), or -1 if they
+/// cannot be pinned: what each value shared by two threads costs when it changes hands (the
+/// bead data at the force blocks' boundary, the pool's job word). Near 50 ns between cores of
+/// one chiplet; a VM's vCPUs can sit much farther apart.
+double cacheLineRoundTrip(int a, int b) {
+  constexpr int kTrips = 20000;
+  alignas(64) std::atomic<int> flag{0};
+  std::atomic<bool> pinned{true};
+  auto pinTo = [&](int cpu) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cpu, &set);
+    if (pthread_setaffinity_np(pthread_self(), sizeof set, &set) != 0) pinned = false;
+  };
+  double result = -1.0;
+  std::thread first([&] {
+    pinTo(a);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < kTrips && pinned; ++i) {
+      flag.store(2 * i + 1, std::memory_order_release);
+      while (flag.load(std::memory_order_acquire) != 2 * i + 2 && pinned) {
+      }
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (pinned) result = 1e9 * s / kTrips;
+  });
+  std::thread second([&] {
+    pinTo(b);
+    for (int i = 0; i < kTrips && pinned; ++i) {
+      while (flag.load(std::memory_order_acquire) != 2 * i + 1 && pinned) {
+      }
+      flag.store(2 * i + 2, std::memory_order_release);
+    }
+  });
+  first.join();
+  second.join();
+  return result;
+}
+
+/// Prints coreProbe for each CPU the process may run on, tagged `when`.
+void printCoreProbe(const char* when) {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return;
+  std::printf("core probe %-6s (ns per element of a 160 KB streaming loop, lower is faster):",
+              when);
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
+    if (CPU_ISSET(cpu, &allowed)) std::printf("  cpu%d %.3f", cpu, coreProbe(cpu));
+  std::printf("\n");
+  int firstCpu = -1;
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+    if (!CPU_ISSET(cpu, &allowed)) continue;
+    if (firstCpu < 0) {
+      firstCpu = cpu;
+      continue;
+    }
+    std::printf("core probe %-6s cache-line round trip cpu%d <-> cpu%d: %.0f ns\n", when, firstCpu,
+                cpu, cacheLineRoundTrip(firstCpu, cpu));
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -85,7 +176,14 @@ int main(int argc, char** argv) {
   std::vector<int> tileCounts{0};
   std::string rolling = "edem";
   int reps = 5;
+  bool probeCores = false;
   app.add_option("--fd", fills, "filling degrees, % (list)")->delimiter(',')->capture_default_str();
+  app.add_flag(
+      "--core-probe", probeCores,
+      "before and after the rounds, time a memory-bound loop on each CPU and a cache line's "
+      "round trip between CPUs: on a shared VM the cores differ in speed (a 2-thread step "
+      "waits for the slower one) and can sit far apart (every value the threads share "
+      "pays the trip)");
   app.add_option("--ai", ai, "inclination, degrees")->capture_default_str();
   app.add_option("--rs", rs, "speed, rpm")->capture_default_str();
   app.add_option("--warmup", warmup, "spinning time before timing, s")->capture_default_str();
@@ -161,6 +259,7 @@ int main(int argc, char** argv) {
             variants.push_back(std::move(v));
           }
 
+  if (probeCores) printCoreProbe("before");
   const long stepsPerRound = std::max(1L, std::lround(measure / dt / reps));
   for (int r = 0; r < reps; ++r)
     for (Variant& v : variants) {
@@ -184,6 +283,7 @@ int main(int argc, char** argv) {
       v.builds += d.listBuilds - before.listBuilds;
     }
 
+  if (probeCores) printCoreProbe("after");
   std::printf("%6s %6s %7s %8s %3s %10s %8s %9s %9s %8s %6s %6s %6s %9s %9s %10s %8s %18s\n", "FD%",
               "beads", "skin_mm", "bp", "thr", "Mpsteps/s", "min-max", "us/step", "cpu-us/st",
               "guard-us", "bp%", "force%", "integ%", "steps/bld", "ms/build", "pairs/bead",
