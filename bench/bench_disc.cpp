@@ -105,8 +105,9 @@ double coreProbe(int cpu) {
 
 /// Round trip of one cache line between threads pinned to CPUs a and b (unit: ns), or -1 if they
 /// cannot be pinned: what each value shared by two threads costs when it changes hands (the
-/// bead data at the force blocks' boundary, the pool's job word). Near 50 ns between cores of
-/// one chiplet; a VM's vCPUs can sit much farther apart.
+/// bead data at the force blocks' boundary, the pool's job word). Measured on the 2-vCPU VM of
+/// bench/results/performance-two-threads-2026-12-18.md: 440-450 ns with the host's vCPUs far
+/// apart, 66-112 ns with them close together.
 double cacheLineRoundTrip(int a, int b) {
   constexpr int kTrips = 20000;
   alignas(64) std::atomic<int> flag{0};
@@ -159,8 +160,15 @@ void printCoreProbe(const char* when) {
       firstCpu = cpu;
       continue;
     }
-    std::printf("core probe %-6s cache-line round trip cpu%d <-> cpu%d: %.0f ns\n", when, firstCpu,
-                cpu, cacheLineRoundTrip(firstCpu, cpu));
+    const double trip = cacheLineRoundTrip(firstCpu, cpu);
+    if (trip < 0.0)
+      std::printf(
+          "core probe %-6s cache-line round trip cpu%d <-> cpu%d: not measured (cannot "
+          "pin threads)\n",
+          when, firstCpu, cpu);
+    else
+      std::printf("core probe %-6s cache-line round trip cpu%d <-> cpu%d: %.0f ns\n", when,
+                  firstCpu, cpu, trip);
   }
 }
 
