@@ -78,6 +78,14 @@ double median(std::vector<double> v) {
   return true;
 }
 
+/// Pins the calling thread to CPU `cpu`; false if it cannot be.
+bool pinThisThread(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  return pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
+}
+
 /// Time per element of a streaming update of a 160 KB array (it stays in a core's L2 cache) on
 /// CPU `cpu`, from a thread pinned there (unit: ns), or -1 if the thread cannot be pinned. On a
 /// shared VM the cores' speeds differ and drift over minutes, most in such memory-bound loops;
@@ -85,10 +93,7 @@ double median(std::vector<double> v) {
 double coreProbe(int cpu) {
   double result = -1.0;
   std::thread probe([&] {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(cpu, &set);
-    if (pthread_setaffinity_np(pthread_self(), sizeof set, &set) != 0) return;
+    if (!pinThisThread(cpu)) return;
     std::vector<double> a(20000, 1.0);
     constexpr int kPasses = 5000;
     const auto t0 = std::chrono::steady_clock::now();
@@ -113,10 +118,7 @@ double cacheLineRoundTrip(int a, int b) {
   alignas(64) std::atomic<int> flag{0};
   std::atomic<bool> pinned{true};
   auto pinTo = [&](int cpu) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(cpu, &set);
-    if (pthread_setaffinity_np(pthread_self(), sizeof set, &set) != 0) pinned = false;
+    if (!pinThisThread(cpu)) pinned = false;
   };
   double result = -1.0;
   std::thread first([&] {
@@ -151,7 +153,13 @@ void printCoreProbe(const char* when) {
   std::printf("core probe %-6s (ns per element of a 160 KB streaming loop, lower is faster):",
               when);
   for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
-    if (CPU_ISSET(cpu, &allowed)) std::printf("  cpu%d %.3f", cpu, coreProbe(cpu));
+    if (CPU_ISSET(cpu, &allowed)) {
+      const double t = coreProbe(cpu);
+      if (t < 0.0)
+        std::printf("  cpu%d not measured (cannot pin)", cpu);
+      else
+        std::printf("  cpu%d %.3f", cpu, t);
+    }
   std::printf("\n");
   int firstCpu = -1;
   for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
