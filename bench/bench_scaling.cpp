@@ -23,14 +23,20 @@
 //
 //   bench_scaling [--beads 1000,5000,20000,100000] [--threads 1] [--settle 0.2] [--warmup 0.1]
 //                 [--measure 0.04] [--similarity froude|rpm] [--broadphase sap|dbvt]
-//                 [--tiles 0]
-//                 [--frame auto|lab|pan]
+//                 [--tiles 0] [--frame auto|lab|pan] [--skin 2e-3]
+//                 [--rounds 1] [--cpu C]
+//
+// --rounds K runs the sizes K times in turn and ends with each size's median rate and its median
+// share of the first size's rate: the host's speed drifts by 10-40 % over minutes, and a ratio
+// is only fair between runs made close together. --cpu C keeps every run on one core.
 #include <malloc.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -69,7 +75,7 @@ struct Result {
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
                discsim::BroadphaseKind broadphase, bool froude, discsim::BroadphaseFrame frame,
-               int tiles, std::size_t keepArraysBelow) {
+               int tiles, std::size_t keepArraysBelow, double skin) {
   const double scale = std::cbrt(static_cast<double>(target) / 4306.0);
   const double rpm = froude ? 10.0 / std::sqrt(scale) : 10.0;
   discsim::CaseConfig config;
@@ -85,6 +91,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   c.world.broadphaseFrame = frame;
   c.world.broadphaseTiles = tiles;
   c.world.keepBuildArraysBelow = keepArraysBelow;
+  c.world.skin = skin;
   const long before = currentRssKiB();
   const double heapBefore = heapInUseBytes();
   auto world = discsim::makeDiscWorld(c);
@@ -138,6 +145,9 @@ int main(int argc, char** argv) {
   std::string similarity = "froude";
   std::string frame = "auto";
   double settle = 0.2, warmup = 0.1, seconds = 0.04;
+  double skin = discsim::WorldSettings{}.skin;
+  int rounds = 1;
+  int cpu = -1;
   app.add_option("--beads", sizes, "bead counts (list)")->delimiter(',')->capture_default_str();
   app.add_option("--broadphase", broadphase, "Bullet broadphase: sap (sweep and prune), dbvt")
       ->check(CLI::IsMember({"sap", "dbvt"}))
@@ -165,53 +175,107 @@ int main(int argc, char** argv) {
                  "freed after each build, less memory)")
       ->check(CLI::Range(0L, 1000000000L))
       ->capture_default_str();
+  app.add_option("--rounds", rounds,
+                 "run the sizes this many times, in turn, and print each size's median rate and "
+                 "its median share of the first size's rate (the host's speed drifts: ratios "
+                 "within a round are side by side)")
+      ->check(CLI::Range(1, 50))
+      ->capture_default_str();
+  app.add_option("--cpu", cpu, "pin every run to this CPU (default: not pinned)")
+      ->check(CLI::Range(0, CPU_SETSIZE - 1));
+  app.add_option("--skin", skin, "Verlet skin, m")
+      ->check(CLI::Range(1e-5, 1e-2))
+      ->capture_default_str();
   app.add_option("--settle", settle, "settling time (cap), s")->capture_default_str();
   app.add_option("--warmup", warmup, "spinning before timing, s")->capture_default_str();
   app.add_option("--measure", seconds, "timed simulated time, s")->capture_default_str();
   if (const auto code = discsim::parseCommandLine(app, argc, argv)) return *code;
 
+  if (cpu >= 0) {
+    // Every size on the same core: the host's cores differ in speed (and in their path to
+    // memory) by 10-25 % for minutes at a time, which would otherwise enter the ratios.
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cpu, &set);
+    cpu_set_t allowed;
+    CPU_ZERO(&allowed);
+    if (sched_getaffinity(0, sizeof allowed, &allowed) != 0 || !CPU_ISSET(cpu, &allowed) ||
+        sched_setaffinity(0, sizeof set, &set) != 0) {
+      std::fprintf(stderr, "bench_scaling: --cpu %d: not one of the CPUs this process may use\n",
+                   cpu);
+      return 2;
+    }
+  }
   std::printf("%8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %10s %10s %10s\n", "beads", "D_m",
               "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead", "pw/bead",
               "ns/contact", "steps/bld", "B/bead", "peakB/bead", "heapB/bead");
   std::fflush(stdout);
-  double reference = 0.0, referenceContact = 0.0;
-  for (long target : sizes) {
-    int fds[2];
-    if (pipe(fds) != 0) return 1;
-    const pid_t child = fork();
-    if (child == 0) {
+  // rates[s][round], perContact[s][round], share[s][round] (% of the round's first size's rate)
+  std::vector<std::vector<double>> rates(sizes.size()), perContact(sizes.size()),
+      share(sizes.size());
+  for (int round = 0; round < rounds; ++round) {
+    double reference = 0.0, referenceContact = 0.0;
+    for (std::size_t s = 0; s < sizes.size(); ++s) {
+      const long target = sizes[s];
+      int fds[2];
+      if (pipe(fds) != 0) return 1;
+      const pid_t child = fork();
+      if (child == 0) {
+        close(fds[0]);
+        const Result r = measure(target, threads, settle, warmup, seconds,
+                                 broadphase == "dbvt" ? discsim::BroadphaseKind::DynamicTree
+                                                      : discsim::BroadphaseKind::SweepAndPrune,
+                                 similarity == "froude",
+                                 frame == "lab"   ? discsim::BroadphaseFrame::Lab
+                                 : frame == "pan" ? discsim::BroadphaseFrame::Pan
+                                                  : discsim::BroadphaseFrame::Auto,
+                                 tiles, static_cast<std::size_t>(keepArraysBelow), skin);
+        if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(1);
+        _exit(0);
+      }
+      close(fds[1]);
+      Result r{};
+      const bool ok = read(fds[0], &r, sizeof r) == static_cast<ssize_t>(sizeof r);
       close(fds[0]);
-      const Result r = measure(target, threads, settle, warmup, seconds,
-                               broadphase == "dbvt" ? discsim::BroadphaseKind::DynamicTree
-                                                    : discsim::BroadphaseKind::SweepAndPrune,
-                               similarity == "froude",
-                               frame == "lab"   ? discsim::BroadphaseFrame::Lab
-                               : frame == "pan" ? discsim::BroadphaseFrame::Pan
-                                                : discsim::BroadphaseFrame::Auto,
-                               tiles, static_cast<std::size_t>(keepArraysBelow));
-      if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(1);
-      _exit(0);
+      int status = 0;
+      waitpid(child, &status, 0);
+      if (!ok) {
+        std::fprintf(stderr, "bench_scaling: the run with %ld beads failed\n", target);
+        return 1;
+      }
+      if (reference == 0.0) reference = r.rate, referenceContact = r.nsPerContact;
+      std::printf(
+          "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %10.0f %10.0f "
+          "%10.0f  "
+          "(%.0f %% of the first's rate; %.0f %% of its speed per contact)\n",
+          r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep, r.pairsPerBead,
+          r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.residentPerBead,
+          r.peakPerBead, r.heapPerBead, 100.0 * r.rate / reference,
+          r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
+      std::fflush(stdout);
+      rates[s].push_back(1e-6 * r.rate);
+      perContact[s].push_back(r.nsPerContact);
+      share[s].push_back(100.0 * r.rate / reference);
     }
-    close(fds[1]);
-    Result r{};
-    const bool ok = read(fds[0], &r, sizeof r) == static_cast<ssize_t>(sizeof r);
-    close(fds[0]);
-    int status = 0;
-    waitpid(child, &status, 0);
-    if (!ok) {
-      std::fprintf(stderr, "bench_scaling: the run with %ld beads failed\n", target);
-      return 1;
+  }
+  if (rounds > 1) {
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      const std::size_t m = v.size() / 2;
+      return v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+    };
+    std::printf("\nmedians over %d rounds (each round runs every size once, in order)%s\n", rounds,
+                cpu >= 0 ? (" on cpu " + std::to_string(cpu)).c_str() : "");
+    std::printf("%8s %11s %15s %10s %12s %s\n", "beads", "Mpsteps/s", "min-max", "ns/contact",
+                "% of first", "(each round's % of its first size)");
+    for (std::size_t s = 0; s < sizes.size(); ++s) {
+      const auto [lo, hi] = std::minmax_element(rates[s].begin(), rates[s].end());
+      std::string perRound;
+      for (double v : share[s])
+        perRound += (perRound.empty() ? "" : " ") + std::to_string(std::lround(v));
+      std::printf("%8ld %11.2f %7.2f-%-7.2f %10.1f %12.0f (%s)\n", sizes[s], median(rates[s]), *lo,
+                  *hi, median(perContact[s]), median(share[s]), perRound.c_str());
     }
-    if (reference == 0.0) reference = r.rate, referenceContact = r.nsPerContact;
-    std::printf(
-        "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %10.0f %10.0f "
-        "%10.0f  "
-        "(%.0f %% of the first's rate; %.0f %% of its speed per contact)\n",
-        r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep, r.pairsPerBead,
-        r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.residentPerBead, r.peakPerBead,
-        r.heapPerBead, 100.0 * r.rate / reference,
-        r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
-    std::fflush(stdout);
   }
   return 0;
 }
