@@ -30,11 +30,15 @@
 #include <thread>
 #include <vector>
 
+#include "bench_util.h"
 #include "case_file.h"
 #include "command_line.h"
 #include "physics/health_check.h"
 
 namespace {
+
+using discsim::bench::median;
+using discsim::bench::pinThisThread;
 
 struct Variant {
   double fd = 0.0, skin = 0.0;
@@ -55,12 +59,6 @@ double processCpuSeconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
-
 /// The timed steps of one round, each followed by the numerical guards as `discsim run` calls
 /// them; their time is added to `guard` (unit: s). False if a guard fired. Never inlined, so that
 /// bench/profile-instructions can count the instructions of exactly these steps (callgrind's
@@ -76,14 +74,6 @@ double median(std::vector<double> v) {
     guard += std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
   }
   return true;
-}
-
-/// Pins the calling thread to CPU `cpu`; false if it cannot be.
-bool pinThisThread(int cpu) {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  CPU_SET(cpu, &set);
-  return pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
 }
 
 /// Time per element of a streaming update of a 160 KB array (it stays in a core's L2 cache) on

@@ -11,21 +11,19 @@
 #include <filesystem>
 #include <vector>
 
+#include "bench_util.h"
 #include "case_file.h"
 #include "command_line.h"
 #include "render_outputs.h"
 
 namespace {
 
+using discsim::bench::median;
+
 using Clock = std::chrono::steady_clock;
 
 double seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 }  // namespace

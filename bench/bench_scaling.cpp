@@ -30,7 +30,6 @@
 // share of the first size's rate: the host's speed drifts by 10-40 % over minutes, and a ratio
 // is only fair between runs made close together. --cpu C keeps every run on one core.
 #include <malloc.h>
-#include <sched.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -43,6 +42,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.h"
 #include "case_file.h"
 #include "command_line.h"
 
@@ -194,13 +194,7 @@ int main(int argc, char** argv) {
   if (cpu >= 0) {
     // Every size on the same core: the host's cores differ in speed (and in their path to
     // memory) by 10-25 % for minutes at a time, which would otherwise enter the ratios.
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(cpu, &set);
-    cpu_set_t allowed;
-    CPU_ZERO(&allowed);
-    if (sched_getaffinity(0, sizeof allowed, &allowed) != 0 || !CPU_ISSET(cpu, &allowed) ||
-        sched_setaffinity(0, sizeof set, &set) != 0) {
+    if (!discsim::bench::pinThisThread(cpu)) {
       std::fprintf(stderr, "bench_scaling: --cpu %d: not one of the CPUs this process may use\n",
                    cpu);
       return 2;
@@ -259,11 +253,6 @@ int main(int argc, char** argv) {
     }
   }
   if (rounds > 1) {
-    auto median = [](std::vector<double> v) {
-      std::sort(v.begin(), v.end());
-      const std::size_t m = v.size() / 2;
-      return v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-    };
     std::printf("\nmedians over %d rounds (each round runs every size once, in order)%s\n", rounds,
                 cpu >= 0 ? (" on cpu " + std::to_string(cpu)).c_str() : "");
     std::printf("%8s %11s %15s %10s %12s %s\n", "beads", "Mpsteps/s", "min-max", "ns/contact",
@@ -273,8 +262,9 @@ int main(int argc, char** argv) {
       std::string perRound;
       for (double v : share[s])
         perRound += (perRound.empty() ? "" : " ") + std::to_string(std::lround(v));
-      std::printf("%8ld %11.2f %7.2f-%-7.2f %10.1f %12.0f (%s)\n", sizes[s], median(rates[s]), *lo,
-                  *hi, median(perContact[s]), median(share[s]), perRound.c_str());
+      std::printf("%8ld %11.2f %7.2f-%-7.2f %10.1f %12.0f (%s)\n", sizes[s],
+                  discsim::bench::median(rates[s]), *lo, *hi, discsim::bench::median(perContact[s]),
+                  discsim::bench::median(share[s]), perRound.c_str());
     }
   }
   return 0;
