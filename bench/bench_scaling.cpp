@@ -14,6 +14,8 @@
 // kinds), the cost of a unit of work: the bead count's own effect on the cost, apart from the
 // physics putting more contacts on each bead.
 //
+// steps/bld and ms/bld: timed steps per neighbour-list build, and the wall time of a build (the
+// broadphase update, the list rebuild, the force blocks), over the timed steps.
 // step1_s: the first step, which makes the broadphase and inserts every bead (start-up cost).
 // The pan speed: 10 rpm at every size (--similarity rpm), or scaled from 10 rpm at the study's
 // pan so that the Froude number omega^2 R / g stays that of the study (--similarity froude, the
@@ -70,7 +72,7 @@ double heapInUseBytes() {
 
 struct Result {
   double beads, diameter, rpm, firstStep, rate, usPerStep, pairsPerBead, ppPerBead, pwPerBead,
-      nsPerContact, stepsPerBuild, peakPerBead, residentPerBead, heapPerBead;
+      nsPerContact, stepsPerBuild, msPerBuild, peakPerBead, residentPerBead, heapPerBead;
 };
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
@@ -129,6 +131,9 @@ Result measure(long target, int threads, double settle, double warmup, double se
           pw / (n * static_cast<double>(steps)),
           pp + pw > 0.0 ? 1e9 * wall / (pp + pw) : 0.0,
           builds > 0 ? static_cast<double>(steps) / static_cast<double>(builds) : 0.0,
+          builds > 0
+              ? 1e3 * (d.broadphaseSeconds - d0.broadphaseSeconds) / static_cast<double>(builds)
+              : 0.0,
           1024.0 * static_cast<double>(maxRssKiB() - before) / n,
           1024.0 * static_cast<double>(currentRssKiB() - before) / n,
           (heapInUseBytes() - heapBefore) / n};
@@ -200,9 +205,9 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::printf("%8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %10s %10s %10s\n", "beads", "D_m",
-              "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead", "pw/bead",
-              "ns/contact", "steps/bld", "B/bead", "peakB/bead", "heapB/bead");
+  std::printf("%8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %8s %10s %10s %10s\n", "beads",
+              "D_m", "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead", "pw/bead",
+              "ns/contact", "steps/bld", "ms/bld", "B/bead", "peakB/bead", "heapB/bead");
   std::fflush(stdout);
   // rates[s][round], perContact[s][round], share[s][round] (% of the round's first size's rate)
   std::vector<std::vector<double>> rates(sizes.size()), perContact(sizes.size()),
@@ -239,12 +244,12 @@ int main(int argc, char** argv) {
       }
       if (reference == 0.0) reference = r.rate, referenceContact = r.nsPerContact;
       std::printf(
-          "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %10.0f %10.0f "
-          "%10.0f  "
+          "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %8.1f %10.0f "
+          "%10.0f %10.0f  "
           "(%.0f %% of the first's rate; %.0f %% of its speed per contact)\n",
           r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep, r.pairsPerBead,
-          r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.residentPerBead,
-          r.peakPerBead, r.heapPerBead, 100.0 * r.rate / reference,
+          r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.msPerBuild,
+          r.residentPerBead, r.peakPerBead, r.heapPerBead, 100.0 * r.rate / reference,
           r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
       std::fflush(stdout);
       rates[s].push_back(1e-6 * r.rate);

@@ -201,6 +201,9 @@ struct Tile {
   std::vector<std::pair<int, int>> pairs;
   std::vector<int> discBeads;
   std::size_t beadBead = 0;
+  // The last update's output sizes: the next one reserves a little more than these, so that
+  // output freed between builds (releaseOutput) is mapped once, not grown by doubling.
+  std::size_t lastPairs = 0, lastDiscBeads = 0;
 
   /// How far a point lies outside the region (Chebyshev, on the cut axes; 0 inside).
   double gap(const btVector3& c, const int axis[2]) const {
@@ -505,6 +508,8 @@ struct BulletBroadphase::Impl {
     // Read-out: a pair is this tile's if its lower bead lives here, a pan pair if its bead does.
     t.pairs.clear();
     t.discBeads.clear();
+    t.pairs.reserve(t.lastPairs + t.lastPairs / 32 + 64);
+    t.discBeads.reserve(t.lastDiscBeads + t.lastDiscBeads / 32 + 64);
     t.beadBead = 0;
     const int self = static_cast<int>(k);
     auto take = [&](int i, int j) {
@@ -532,6 +537,8 @@ struct BulletBroadphase::Impl {
       for (int p = 0; p < pairs.size(); ++p)
         take(indexOf(pairs[p].m_pProxy0), indexOf(pairs[p].m_pProxy1));
     }
+    t.lastPairs = t.pairs.size();
+    t.lastDiscBeads = t.discBeads.size();
   }
 };
 

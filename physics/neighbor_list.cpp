@@ -12,69 +12,112 @@ void NeighborList::rebuild(std::size_t n, const std::vector<std::pair<int, int>>
   rebuild(n, std::span<const PairSpan>(&whole, 1));
 }
 
+namespace {
+
+// Grows a vector's capacity to at least n with a little headroom, so that the next builds (whose
+// pair counts drift by a few per cent) reuse the storage instead of mapping a fresh array each.
+template <class T>
+void reserveWithHeadroom(std::vector<T>& v, std::size_t n) {
+  if (n > v.capacity()) v.reserve(n + n / 32 + 256);
+}
+
+bool isZero(const Eigen::Vector3d& v) { return v.x() == 0.0 && v.y() == 0.0 && v.z() == 0.0; }
+
+}  // namespace
+
 void NeighborList::rebuild(std::size_t n, std::span<const PairSpan> parts) {
-  // Counting sort by i into the scratch arrays.
-  scratchStart_.assign(n + 1, 0);
+  // 1. The old list's live pairs, in list order (by i, then j): those in contact or with a
+  // history. Every other pair carries nothing (a zero spring, no contact) and new pairs start that
+  // way, so the new list can be written over the old one's storage: no second list is held.
+  carriedPair_.clear();
+  carriedTouching_.clear();
+  carriedHistory_.withRollingTorque = history.withRollingTorque;
+  carriedHistory_.shear.clear();
+  carriedHistory_.rollingTorque.clear();
+  const std::size_t oldRows = rowStart.empty() ? 0 : rowStart.size() - 1;
+  auto live = [&](std::size_t k) {
+    return touching[k] != 0 || !isZero(history.shear[k]) ||
+           (history.withRollingTorque && !isZero(history.rollingTorque[k]));
+  };
+  std::size_t liveCount = 0;  // counted first, so that each array is allocated once, exactly
+  for (std::size_t k = 0; k < partner.size(); ++k) liveCount += live(k) ? 1 : 0;
+  carriedPair_.reserve(liveCount);
+  carriedTouching_.reserve(liveCount);
+  carriedHistory_.shear.reserve(liveCount);
+  if (history.withRollingTorque) carriedHistory_.rollingTorque.reserve(liveCount);
+  for (std::size_t i = 0; i < oldRows; ++i)
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      if (!live(kk)) continue;
+      carriedPair_.emplace_back(static_cast<int>(i), partner[kk]);
+      carriedTouching_.push_back(touching[kk]);
+      carriedHistory_.shear.push_back(history.shear[kk]);
+      if (history.withRollingTorque)
+        carriedHistory_.rollingTorque.push_back(history.rollingTorque[kk]);
+    }
+
+  // 2. Counting sort by i, in place: after the prefix sum rowStart[i] is the start of row i; it is
+  // row i's fill cursor, which ends at the start of row i + 1 (the offsets are shifted back below).
+  reserveWithHeadroom(rowStart, n + 1);
+  rowStart.assign(n + 1, 0);
   std::size_t total = 0;
   for (const PairSpan& part : parts) {
     total += part.size();
-    for (const auto& p : part) ++scratchStart_[p.first + 1];
+    for (const auto& p : part) ++rowStart[static_cast<std::size_t>(p.first) + 1];
   }
-  for (std::size_t i = 0; i < n; ++i) scratchStart_[i + 1] += scratchStart_[i];
-  scratchPartner_.resize(total);
-  {
-    std::vector<int> fill(scratchStart_.begin(), scratchStart_.end() - 1);
-    for (const PairSpan& part : parts)
-      for (const auto& p : part) scratchPartner_[fill[p.first]++] = p.second;
-  }
+  for (std::size_t i = 0; i < n; ++i) rowStart[i + 1] += rowStart[i];
+  reserveWithHeadroom(partner, total);
+  partner.resize(total);
+  for (const PairSpan& part : parts)
+    for (const auto& p : part) partner[static_cast<std::size_t>(rowStart[p.first]++)] = p.second;
+  for (std::size_t i = n; i > 0; --i) rowStart[i] = rowStart[i - 1];
+  rowStart[0] = 0;
   // Sort each (short) row and drop duplicates.
   int write = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const int begin = scratchStart_[i], end = scratchStart_[i + 1];
-    std::sort(scratchPartner_.begin() + begin, scratchPartner_.begin() + end);
-    scratchStart_[i] = write;
+    const int begin = rowStart[i], end = rowStart[i + 1];
+    std::sort(partner.begin() + begin, partner.begin() + end);
+    rowStart[i] = write;
     for (int k = begin; k < end; ++k)
-      if (k == begin || scratchPartner_[k] != scratchPartner_[k - 1])
-        scratchPartner_[write++] = scratchPartner_[k];
+      if (k == begin || partner[k] != partner[k - 1]) partner[write++] = partner[k];
   }
-  scratchStart_[n] = write;
-  scratchPartner_.resize(write);
+  rowStart[n] = write;
+  partner.resize(static_cast<std::size_t>(write));
 
-  // Merge old rows into the new ones to carry history.
-  scratchHistory_.withRollingTorque = history.withRollingTorque;
-  scratchHistory_.assign(static_cast<std::size_t>(write));
-  scratchTouching_.assign(write, 0);
-  const std::size_t oldRows = rowStart.empty() ? 0 : rowStart.size() - 1;
-  for (std::size_t i = 0; i < n && i < oldRows; ++i) {
-    int a = rowStart[i];
-    const int aEnd = rowStart[i + 1];
-    for (int b = scratchStart_[i]; b < scratchStart_[i + 1] && a < aEnd; ++b) {
-      while (a < aEnd && partner[a] < scratchPartner_[b]) ++a;
-      if (a < aEnd && partner[a] == scratchPartner_[b]) {
-        scratchHistory_.set(static_cast<std::size_t>(b), history.get(static_cast<std::size_t>(a)));
-        scratchTouching_[b] = touching[a];
-      }
+  // 3. Fresh histories, then the carried ones merged in: both run by i, then j. A carried pair
+  // missing from the new list (the beads moved apart) is dropped.
+  const std::size_t pairs = static_cast<std::size_t>(write);
+  reserveWithHeadroom(history.shear, pairs);
+  if (history.withRollingTorque) reserveWithHeadroom(history.rollingTorque, pairs);
+  history.assign(pairs);
+  reserveWithHeadroom(touching, pairs);
+  touching.assign(pairs, 0);
+  int cursor = 0, cursorRow = -1;
+  for (std::size_t c = 0; c < carriedPair_.size(); ++c) {
+    const auto [i, j] = carriedPair_[c];
+    if (static_cast<std::size_t>(i) >= n) break;
+    if (i != cursorRow) cursor = rowStart[static_cast<std::size_t>(i)], cursorRow = i;
+    const int rowEnd = rowStart[static_cast<std::size_t>(i) + 1];
+    while (cursor < rowEnd && partner[static_cast<std::size_t>(cursor)] < j) ++cursor;
+    if (cursor < rowEnd && partner[static_cast<std::size_t>(cursor)] == j) {
+      history.set(static_cast<std::size_t>(cursor), carriedHistory_.get(c));
+      touching[static_cast<std::size_t>(cursor)] = carriedTouching_[c];
     }
   }
-  rowStart.swap(scratchStart_);
-  partner.swap(scratchPartner_);
-  std::swap(history, scratchHistory_);
-  touching.swap(scratchTouching_);
-  // The old list (its histories, 24 or 48 bytes a pair, its partners, flags and offsets) is
-  // kept for the next rebuild's storage only if asked (keepScratch): ~100-180 bytes per bead.
-  if (!keepScratch) releaseScratch();
-}
-
-void NeighborList::releaseScratch() {
-  releaseMemory(scratchStart_);
-  releaseMemory(scratchPartner_);
-  releaseMemory(scratchHistory_.shear);
-  releaseMemory(scratchHistory_.rollingTorque);
-  releaseMemory(scratchTouching_);
+  // The carried pairs (about 33 bytes a contact) are kept for the next rebuild only if asked.
+  if (!keepScratch) {
+    releaseMemory(carriedPair_);
+    releaseMemory(carriedTouching_);
+    releaseMemory(carriedHistory_.shear);
+    releaseMemory(carriedHistory_.rollingTorque);
+  }
 }
 
 std::size_t NeighborList::scratchBytes() const {
-  return (scratchStart_.capacity() + scratchPartner_.capacity()) * sizeof(int) +
+  return carriedPair_.capacity() * sizeof(std::pair<int, int>) + carriedTouching_.capacity() +
+         (carriedHistory_.shear.capacity() + carriedHistory_.rollingTorque.capacity()) *
+             sizeof(Eigen::Vector3d) +
+         (scratchStart_.capacity() + scratchPartner_.capacity()) * sizeof(int) +
          (scratchHistory_.shear.capacity() + scratchHistory_.rollingTorque.capacity()) *
              sizeof(Eigen::Vector3d) +
          scratchTouching_.capacity();
@@ -103,9 +146,9 @@ void NeighborList::permute(const std::vector<int>& newOfOld) {
       const int slot = fill[static_cast<std::size_t>(std::min(a, b))]++;
       scratchPartner_[slot] = std::max(a, b);
       ContactHistory h = history.get(static_cast<std::size_t>(k));
-      if (a > b) {
-        h.shear = -h.shear;
-        h.rollingTorque = -h.rollingTorque;
+      if (a > b) {  // 0 - x, not -x: a zero spring stays +0, as a fresh one (rebuild's test)
+        h.shear = Eigen::Vector3d::Zero() - h.shear;
+        h.rollingTorque = Eigen::Vector3d::Zero() - h.rollingTorque;
       }
       scratchHistory_.set(static_cast<std::size_t>(slot), h);
       scratchTouching_[slot] = touching[k];
@@ -125,7 +168,13 @@ void NeighborList::permute(const std::vector<int>& newOfOld) {
   partner.swap(scratchPartner_);
   std::swap(history, scratchHistory_);
   touching.swap(scratchTouching_);
-  if (!keepScratch) releaseScratch();
+  // The second list is freed whether or not keepScratch: a renumbering comes only every
+  // reorderInterval builds, and keeping it would hold a whole list (about 150 bytes a bead).
+  releaseMemory(scratchStart_);
+  releaseMemory(scratchPartner_);
+  releaseMemory(scratchHistory_.shear);
+  releaseMemory(scratchHistory_.rollingTorque);
+  releaseMemory(scratchTouching_);
 }
 
 }  // namespace discsim

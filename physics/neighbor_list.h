@@ -2,9 +2,9 @@
 // Verlet list of candidate bead pairs in CSR form, with each pair's contact history.
 //
 // Rows are sorted by j, so a rebuild carries every pair's history to the new list by merging the
-// old and the new row of each bead (as LAMMPS' fix neigh/history does). A pair in contact is
-// always in both lists (its distance is below the cut-off), so no history is ever lost while the
-// contact lasts; Bullet's manifolds are never used for it.
+// old list's live pairs, in row order, into the new rows (as LAMMPS' fix neigh/history does). A
+// pair in contact is always in both lists (its distance is below the cut-off), so no history is
+// ever lost while the contact lasts; Bullet's manifolds are never used for it.
 #pragma once
 
 #include <cstdint>
@@ -34,15 +34,22 @@ struct NeighborList {
   /// order flips (new i > new j) has its history negated: the shear spring and the epsd2 torque
   /// are kept for bead i against bead j.
   void permute(const std::vector<int>& newOfOld);
-  /// Keep the scratch arrays (after a rebuild or permute: the previous list's) for the next
-  /// call, which then reuses their storage; by default they are freed (no memory held between
-  /// calls, but fresh pages to fault in at each call). Either way gives the same list.
+  /// A rebuild writes the new list over the old one's storage (grown with a little headroom when
+  /// the pairs outgrow it); only the old list's live pairs (in contact or with a history) are
+  /// copied aside first. keepScratch keeps that copy's arrays for the next rebuild, which then
+  /// reuses their storage; by default they are freed (no memory held between calls, but fresh
+  /// pages to fault in at each rebuild). Either way gives the same list. A permute writes a
+  /// whole second list, always freed after it (it comes every few builds only).
   bool keepScratch = false;
   /// Bytes the scratch arrays hold between calls (0 unless keepScratch).
   std::size_t scratchBytes() const;
 
  private:
-  void releaseScratch();
+  // rebuild's copy of the old list's live pairs (i, j), their flags and histories
+  std::vector<std::pair<int, int>> carriedPair_;
+  std::vector<std::uint8_t> carriedTouching_;
+  ContactHistories carriedHistory_;
+  // permute's second list
   std::vector<int> scratchStart_, scratchPartner_;
   ContactHistories scratchHistory_;
   std::vector<std::uint8_t> scratchTouching_;

@@ -63,13 +63,15 @@ struct WorldSettings {
   /// Re-sort the bead arrays in space (force_blocks.h: spatialOrder) every this many neighbour
   /// list builds; 0 = never. Bead indices then change: ParticleStore::id follows each bead.
   int reorderInterval = 0;
-  /// Below this many beads in play, each list build keeps the arrays of the last one (the
-  /// previous list, Bullet's read-out) and reuses them, instead of freeing them and mapping fresh
-  /// ones (large arrays are mapped on their own: disc_setup.cpp). Measured at FD 5 % (4 306
-  /// beads, bench_disc --keep-arrays-below): a build 6.3-7.8 -> 3.6-4.3 ms, the step 13-20 %
-  /// faster, for about 290 bytes a bead more heap (bench_scaling). The study's beds (1 700-8 100
-  /// beads) keep them; larger beds free them after each build, which keeps their heap under
-  /// 1 kB a bead. 0 = always free. The results do not depend on it.
+  /// Below this many beads in play, each list build keeps the arrays of the last one (the live
+  /// pairs carried to the new list, Bullet's read-out) and reuses them, instead of freeing them
+  /// and mapping fresh ones (large arrays are mapped on their own: disc_setup.cpp). The list
+  /// itself is always rebuilt in its own storage (NeighborList::rebuild). Measured at FD 5 %
+  /// (4 306 beads, bench_disc --keep-arrays-below) when the whole previous list was kept: a build
+  /// 6.3-7.8 -> 3.6-4.3 ms, the step 13-20 % faster. Keeping costs about 170 bytes a bead of heap
+  /// (bench_scaling; 290 with the previous list). The study's beds (1 700-8 100 beads) keep
+  /// them; larger beds free them after each build, which keeps their heap under 1 kB a bead.
+  /// 0 = always free. The results do not depend on it.
   std::size_t keepBuildArraysBelow = 10000;
   double impactSpeed = 2.0;         ///< for the contact-time check (unit: m/s)
   bool forceTimeStep = false;       ///< run even if dt fails the check

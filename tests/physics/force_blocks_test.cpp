@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <map>
 #include <random>
@@ -129,8 +130,8 @@ TEST(ForceBlocks, CrossPairsAreIndexedByPartnerInRowOrder) {
 }
 
 // A list that keeps its scratch arrays for reuse (keepScratch) builds the same lists as one that
-// frees them: reused storage holds the list before last, whose springs and flags must not leak
-// into the pairs new to a rebuild.
+// frees them: reused storage holds the last rebuild's carried pairs and the old list's springs
+// and flags, which must not leak into the pairs new to a rebuild.
 TEST(NeighborList, KeptScratchGivesTheListsOfFreedScratch) {
   const std::size_t n = 300;
   NeighborList kept, freed;
@@ -180,8 +181,67 @@ TEST(NeighborList, KeptScratchGivesTheListsOfFreedScratch) {
     }
   }
   EXPECT_GT(fresh, 100u);
-  EXPECT_GT(kept.scratchBytes(), 0u);  // the list before last, held for the next call
+  EXPECT_GT(kept.scratchBytes(), 0u);  // the carried pairs, held for the next rebuild
   EXPECT_EQ(freed.scratchBytes(), 0u);
+}
+
+// A rebuild writes the new list over the old one's storage: with no more pairs than the old
+// list's capacity, the arrays stay where they were (no second list is mapped), and only the live
+// pairs (in contact or with a spring) are carried; the rest start fresh.
+TEST(NeighborList, RebuildReusesTheListsOwnStorage) {
+  const std::size_t n = 300;
+  const std::vector<Eigen::Vector3d> x = randomCloud(n, 5);
+  NeighborList list;
+  list.rebuild(n, closePairs(x, 0.12));
+  ASSERT_GT(list.pairCount(), 200u);
+  // Every third pair in contact with a spring; the others have neither.
+  for (std::size_t k = 0; k < list.pairCount(); ++k) {
+    const bool live = k % 3 == 0;
+    list.history.shear[k] = live ? Eigen::Vector3d(1.0, k, 2.0) : Eigen::Vector3d::Zero();
+    list.touching[k] = live ? 1 : 0;
+  }
+  std::map<std::pair<int, int>, double> spring;  // the live pairs' springs, by (i, j)
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k)
+      if (list.touching[k])
+        spring[{static_cast<int>(i), list.partner[k]}] = list.history.shear[k].y();
+  const int* partners = list.partner.data();
+  const Eigen::Vector3d* springs = list.history.shear.data();
+  const std::uint8_t* flags = list.touching.data();
+  list.rebuild(n, closePairs(x, 0.10));  // fewer pairs: all fit in the old storage
+  EXPECT_EQ(list.partner.data(), partners);
+  EXPECT_EQ(list.history.shear.data(), springs);
+  EXPECT_EQ(list.touching.data(), flags);
+  EXPECT_EQ(list.scratchBytes(), 0u);  // the carried pairs are freed after the rebuild
+  std::size_t carried = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+      const auto it = spring.find({static_cast<int>(i), list.partner[k]});
+      if (it == spring.end()) {
+        ASSERT_EQ(list.history.shear[k], Eigen::Vector3d::Zero());
+        ASSERT_EQ(list.touching[k], 0);
+        continue;
+      }
+      ++carried;
+      ASSERT_EQ(list.history.shear[k], Eigen::Vector3d(1.0, it->second, 2.0));
+      ASSERT_EQ(list.touching[k], 1);
+    }
+  EXPECT_GT(carried, 40u);
+  EXPECT_LT(carried, spring.size());  // some live pairs fell outside the shorter cut-off
+}
+
+// Renumbering negates the spring of a pair whose order flips; a zero spring stays +0 (not -0),
+// bit for bit a fresh one, so that a rebuild may start such a pair afresh and give the same bits.
+TEST(NeighborListPermute, AZeroSpringStaysPositiveZero) {
+  NeighborList list;
+  list.history.withRollingTorque = true;
+  list.rebuild(3, {{0, 1}, {1, 2}});
+  list.permute({2, 1, 0});  // both pairs flip
+  for (std::size_t k = 0; k < list.pairCount(); ++k)
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_FALSE(std::signbit(list.history.shear[k][c])) << k;
+      EXPECT_FALSE(std::signbit(list.history.rollingTorque[k][c])) << k;
+    }
 }
 
 TEST(NeighborListPermute, KeepsEveryPairAndFlipsTheHistoryOfReversedPairs) {
