@@ -508,8 +508,8 @@ struct BulletBroadphase::Impl {
     // Read-out: a pair is this tile's if its lower bead lives here, a pan pair if its bead does.
     t.pairs.clear();
     t.discBeads.clear();
-    t.pairs.reserve(t.lastPairs + t.lastPairs / 32 + 64);
-    t.discBeads.reserve(t.lastDiscBeads + t.lastDiscBeads / 32 + 64);
+    reserveWithHeadroom(t.pairs, t.lastPairs);
+    reserveWithHeadroom(t.discBeads, t.lastDiscBeads);
     t.beadBead = 0;
     const int self = static_cast<int>(k);
     auto take = [&](int i, int j) {

@@ -12,19 +12,6 @@ void NeighborList::rebuild(std::size_t n, const std::vector<std::pair<int, int>>
   rebuild(n, std::span<const PairSpan>(&whole, 1));
 }
 
-namespace {
-
-// Grows a vector's capacity to at least n with a little headroom, so that the next builds (whose
-// pair counts drift by a few per cent) reuse the storage instead of mapping a fresh array each.
-template <class T>
-void reserveWithHeadroom(std::vector<T>& v, std::size_t n) {
-  if (n > v.capacity()) v.reserve(n + n / 32 + 256);
-}
-
-bool isZero(const Eigen::Vector3d& v) { return v.x() == 0.0 && v.y() == 0.0 && v.z() == 0.0; }
-
-}  // namespace
-
 void NeighborList::rebuild(std::size_t n, std::span<const PairSpan> parts) {
   // 1. The old list's live pairs, in list order (by i, then j): those in contact or with a
   // history. Every other pair carries nothing (a zero spring, no contact) and new pairs start that
@@ -36,8 +23,8 @@ void NeighborList::rebuild(std::size_t n, std::span<const PairSpan> parts) {
   carriedHistory_.rollingTorque.clear();
   const std::size_t oldRows = rowStart.empty() ? 0 : rowStart.size() - 1;
   auto live = [&](std::size_t k) {
-    return touching[k] != 0 || !isZero(history.shear[k]) ||
-           (history.withRollingTorque && !isZero(history.rollingTorque[k]));
+    return touching[k] != 0 || history.shear[k] != Eigen::Vector3d::Zero() ||
+           (history.withRollingTorque && history.rollingTorque[k] != Eigen::Vector3d::Zero());
   };
   std::size_t liveCount = 0;  // counted first, so that each array is allocated once, exactly
   for (std::size_t k = 0; k < partner.size(); ++k) liveCount += live(k) ? 1 : 0;
