@@ -15,7 +15,9 @@
 // physics putting more contacts on each bead.
 //
 // steps/bld and ms/bld: timed steps per neighbour-list build, and the wall time of a build (the
-// broadphase update, the list rebuild, the force blocks), over the timed steps.
+// broadphase update, the list rebuild, the force blocks), over the timed steps. prox/bld: bead
+// proxies put into and taken out of the sweep-and-prune tiles per build (ghosts coming and going
+// across the tiles' bands; 0 with one tile).
 // step1_s: the first step, which makes the broadphase and inserts every bead (start-up cost).
 // The pan speed: 10 rpm at every size (--similarity rpm), or scaled from 10 rpm at the study's
 // pan so that the Froude number omega^2 R / g stays that of the study (--similarity froude, the
@@ -72,7 +74,8 @@ double heapInUseBytes() {
 
 struct Result {
   double beads, diameter, rpm, firstStep, rate, usPerStep, pairsPerBead, ppPerBead, pwPerBead,
-      nsPerContact, stepsPerBuild, msPerBuild, peakPerBead, residentPerBead, heapPerBead;
+      nsPerContact, stepsPerBuild, msPerBuild, proxiesPerBuild, peakPerBead, residentPerBead,
+      heapPerBead;
 };
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
@@ -107,6 +110,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   world->disc()->setAngularSpeed(c.spinSpeed);
   world->advance(warmup);
   const discsim::StepDiagnostics d0 = world->diagnostics();
+  const discsim::BroadphaseStats b0 = world->broadphaseStats();
   const long steps = std::max(1L, std::lround(seconds / c.world.timeStep));
   const auto t0 = std::chrono::steady_clock::now();
   double pp = 0.0, pw = 0.0;  // contacts summed over the timed steps
@@ -118,6 +122,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const discsim::StepDiagnostics& d = world->diagnostics();
+  const discsim::BroadphaseStats& b = world->broadphaseStats();
   const double n = static_cast<double>(world->particles().size());
   const long builds = d.listBuilds - d0.listBuilds;
   return {n,
@@ -134,6 +139,10 @@ Result measure(long target, int threads, double settle, double warmup, double se
           builds > 0
               ? 1e3 * (d.broadphaseSeconds - d0.broadphaseSeconds) / static_cast<double>(builds)
               : 0.0,
+          builds > 0 ? static_cast<double>(b.proxiesAdded - b0.proxiesAdded + b.proxiesRemoved -
+                                           b0.proxiesRemoved) /
+                           static_cast<double>(builds)
+                     : 0.0,
           1024.0 * static_cast<double>(maxRssKiB() - before) / n,
           1024.0 * static_cast<double>(currentRssKiB() - before) / n,
           (heapInUseBytes() - heapBefore) / n};
@@ -205,9 +214,10 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::printf("%8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %8s %10s %10s %10s\n", "beads",
+  std::printf("%8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %8s %9s %10s %10s %10s\n", "beads",
               "D_m", "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead", "pw/bead",
-              "ns/contact", "steps/bld", "ms/bld", "B/bead", "peakB/bead", "heapB/bead");
+              "ns/contact", "steps/bld", "ms/bld", "prox/bld", "B/bead", "peakB/bead",
+              "heapB/bead");
   std::fflush(stdout);
   // rates[s][round], perContact[s][round], share[s][round] (% of the round's first size's rate)
   std::vector<std::vector<double>> rates(sizes.size()), perContact(sizes.size()),
@@ -244,12 +254,13 @@ int main(int argc, char** argv) {
       }
       if (reference == 0.0) reference = r.rate, referenceContact = r.nsPerContact;
       std::printf(
-          "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %8.1f %10.0f "
-          "%10.0f %10.0f  "
+          "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %8.1f %9.1f "
+          "%10.0f %10.0f %10.0f  "
           "(%.0f %% of the first's rate; %.0f %% of its speed per contact)\n",
           r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep, r.pairsPerBead,
           r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.msPerBuild,
-          r.residentPerBead, r.peakPerBead, r.heapPerBead, 100.0 * r.rate / reference,
+          r.proxiesPerBuild, r.residentPerBead, r.peakPerBead, r.heapPerBead,
+          100.0 * r.rate / reference,
           r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
       std::fflush(stdout);
       rates[s].push_back(1e-6 * r.rate);

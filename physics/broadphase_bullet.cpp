@@ -19,8 +19,9 @@ namespace discsim {
 
 namespace {
 constexpr int kDiscIndex = -1;
-/// New sweep-and-prune proxies from this many on are inserted in bulk.
-constexpr std::size_t kBulkInsertion = 64;
+/// Ghosts past a tile's keep distance are removed once this many (or a 64th of its members, if
+/// more) have gathered.
+constexpr std::size_t kGhostsRemovedTogether = 32;
 /// Beads farther than this from the lab origin on any axis take no part (unit: m).
 constexpr double kReach = 1e4;
 
@@ -80,15 +81,28 @@ class SweepPairCache : public btOverlappingPairCache {
   }
 };
 
-/// Sweep and prune that takes many proxies at once. Bullet inserts a proxy by sorting each of
-/// its six edges down its axis, an insertion sort costing O(N) per proxy: minutes for 100 000
-/// beads, at the first build and whenever the broadphase is made again. addBulk appends all the
-/// new edges, sorts each axis once and finds the overlaps with one sweep along x; the pair cache
-/// then holds the same pairs as after the one-by-one insertion (overlap on all three axes, by
-/// edge order), in another order, which no caller depends on.
+/// Sweep and prune that takes and gives back many proxies at once. Bullet inserts a proxy by
+/// sorting each of its six edges down its axis, and removes one by sorting its edges up past all
+/// the edges above: each costs O(N), with a write to the handle of every edge passed. That is
+/// minutes for 100 000 beads at the first build, and a pass over a tile per ghost that comes or
+/// goes (many while a bed settles, about one a build at 100 000 beads once it turns; Bullet's
+/// removal also scans the whole pair cache each time). Here a batch costs one pass over each
+/// axis, O(N + k log k) for k proxies:
+///  - addBulk sorts the new edges, merges them into each axis from the back, and finds the new
+///    boxes' overlaps with one sweep along x (a new box is tested against every open box, an old
+///    one against the open new ones);
+///  - removeBulk drops the gone edges from each axis in one compaction, and their pairs from the
+///    cache in one scan.
+/// The pair cache then holds the same pairs as after Bullet's one-by-one insertions and removals
+/// (boxes overlapping on all three axes, by edge order): a min edge's position is even and a max
+/// edge's odd, so ties between positions never decide an overlap.
 class BulkSweepAndPrune : public bt32BitAxisSweep3 {
  public:
-  using bt32BitAxisSweep3::bt32BitAxisSweep3;
+  BulkSweepAndPrune(const btVector3& worldMin, const btVector3& worldMax, unsigned maxHandles,
+                    SweepPairCache* cache)
+      : bt32BitAxisSweep3(worldMin, worldMax, maxHandles, cache,
+                          /*disableRaycastAccelerator=*/true),
+        cache_(cache) {}
 
   struct NewProxy {
     btVector3 min, max;
@@ -98,11 +112,15 @@ class BulkSweepAndPrune : public bt32BitAxisSweep3 {
   /// Adds the proxies (their pairs with each other and with the proxies already present) and
   /// returns their handles in the same order.
   std::vector<btBroadphaseProxy*> addBulk(const std::vector<NewProxy>& proxies) {
-    if (m_raycastAccelerator) throw std::logic_error("bulk insertion needs no ray accelerator");
+    std::vector<btBroadphaseProxy*> handles;
+    if (proxies.empty()) return handles;
     if (m_numHandles + proxies.size() + 1 > m_maxHandles)
       throw std::length_error("sweep and prune: too many proxies");
-    std::vector<btBroadphaseProxy*> handles;
+    const unsigned oldLast = m_numHandles * 2;         // edges 1 .. oldLast, then the max sentinel
+    std::vector<std::uint8_t> fresh(m_maxHandles, 0);  // per handle, 1 = new
     handles.reserve(proxies.size());
+    std::vector<Edge> added[3];
+    for (std::vector<Edge>& a : added) a.reserve(2 * proxies.size());
     for (const NewProxy& np : proxies) {
       unsigned mn[3], mx[3];
       quantize(mn, np.min, 0);
@@ -115,60 +133,115 @@ class BulkSweepAndPrune : public bt32BitAxisSweep3 {
       handle->m_collisionFilterMask = btBroadphaseProxy::AllFilter;
       handle->m_aabbMin = np.min;
       handle->m_aabbMax = np.max;
-      const unsigned limit = m_numHandles * 2;  // as in addHandle: the max sentinel moves up 2
+      fresh[h] = 1;
       for (int axis = 0; axis < 3; ++axis) {
-        m_pHandles[0].m_maxEdges[axis] += 2;
-        m_pEdges[axis][limit + 1] = m_pEdges[axis][limit - 1];
-        m_pEdges[axis][limit - 1].m_pos = mn[axis];
-        m_pEdges[axis][limit - 1].m_handle = h;
-        m_pEdges[axis][limit].m_pos = mx[axis];
-        m_pEdges[axis][limit].m_handle = h;
+        Edge e;
+        e.m_pos = mn[axis];
+        e.m_handle = h;
+        added[axis].push_back(e);
+        e.m_pos = mx[axis];
+        added[axis].push_back(e);
       }
       handles.push_back(handle);
     }
-    // Each axis sorted once (edges 1 .. 2 n; 0 and 2 n + 1 are the sentinels). A min edge's
-    // position has its low bit clear and a max edge's set, so a box's min sorts below its max.
     const unsigned last = m_numHandles * 2;
     for (int axis = 0; axis < 3; ++axis) {
-      Edge* edges = m_pEdges[axis];
-      std::sort(edges + 1, edges + last + 1, [](const Edge& a, const Edge& b) {
+      std::vector<Edge>& in = added[axis];
+      std::sort(in.begin(), in.end(), [](const Edge& a, const Edge& b) {
         return a.m_pos != b.m_pos ? a.m_pos < b.m_pos : a.m_handle < b.m_handle;
       });
-      for (unsigned e = 1; e <= last; ++e) {
+      // Merged from the back, so that no edge is overwritten before it is moved; at equal
+      // positions the new edge goes above the old, as Bullet's insertion sort leaves it. Below
+      // the lowest new edge nothing moves.
+      Edge* edges = m_pEdges[axis];
+      edges[last + 1] = edges[oldLast + 1];  // the max sentinel
+      long a = static_cast<long>(oldLast), b = static_cast<long>(in.size()) - 1;
+      unsigned w = last;
+      while (b >= 0) {
+        if (a >= 1 && edges[a].m_pos > in[static_cast<std::size_t>(b)].m_pos)
+          edges[w--] = edges[a--];
+        else
+          edges[w--] = in[static_cast<std::size_t>(b--)];
+      }
+      for (unsigned e = w + 1; e <= last; ++e) {
         Handle* handle = getHandle(edges[e].m_handle);
         if (edges[e].IsMax())
           handle->m_maxEdges[axis] = e;
         else
           handle->m_minEdges[axis] = e;
       }
+      m_pHandles[0].m_maxEdges[axis] = last + 1;
     }
     // One sweep along x: a box opening while another is open overlaps it on x; the other two
-    // axes are tested as Bullet tests them (testOverlap2D, by edge order).
-    std::vector<unsigned> open;
-    std::vector<std::size_t> slot(m_maxHandles, 0);
+    // axes are tested as Bullet tests them (testOverlap2D, by edge order). Pairs of two old
+    // boxes are in the cache already.
+    std::vector<unsigned> open, openNew;
+    std::vector<std::uint32_t> slot(m_maxHandles), slotNew(m_maxHandles);  // place in the sets
+    auto drop = [](std::vector<unsigned>& set, std::vector<std::uint32_t>& at, unsigned h) {
+      const std::uint32_t s = at[h];
+      set[s] = set.back();
+      at[set[s]] = s;
+      set.pop_back();
+    };
     const Edge* edges = m_pEdges[0];
     for (unsigned e = 1; e <= last; ++e) {
       const unsigned h = edges[e].m_handle;
+      const bool isNew = fresh[h] != 0;
       if (edges[e].IsMax()) {
-        const std::size_t s = slot[h];
-        open[s] = open.back();
-        slot[open[s]] = s;
-        open.pop_back();
+        drop(open, slot, h);
+        if (isNew) drop(openNew, slotNew, h);
         continue;
       }
       Handle* handle = getHandle(h);
-      for (unsigned other : open) {
+      for (unsigned other : isNew ? open : openNew) {
         Handle* o = getHandle(other);
         if (testOverlap2D(handle, o, 1, 2)) {
           m_pairCache->addOverlappingPair(handle, o);
           if (m_userPairCallback) m_userPairCallback->addOverlappingPair(handle, o);
         }
       }
-      slot[h] = open.size();
+      slot[h] = static_cast<std::uint32_t>(open.size());
       open.push_back(h);
+      if (isNew) {
+        slotNew[h] = static_cast<std::uint32_t>(openNew.size());
+        openNew.push_back(h);
+      }
     }
     return handles;
   }
+
+  /// Removes the proxies and all their pairs.
+  void removeBulk(const std::vector<btBroadphaseProxy*>& proxies) {
+    if (proxies.empty()) return;
+    std::vector<std::uint8_t> mark(m_maxHandles, 0);  // per handle, 1 = to remove
+    for (const btBroadphaseProxy* p : proxies) mark[static_cast<std::size_t>(p->m_uniqueId)] = 1;
+    const std::uint8_t* gone = mark.data();
+    cache_->pairs.eraseIf([gone](std::uint32_t a, std::uint32_t b) { return gone[a] || gone[b]; });
+    const unsigned last = m_numHandles * 2;
+    for (int axis = 0; axis < 3; ++axis) {
+      Edge* edges = m_pEdges[axis];
+      unsigned w = 1;
+      for (unsigned e = 1; e <= last; ++e) {
+        const unsigned h = edges[e].m_handle;
+        if (gone[h]) continue;
+        if (w != e) {
+          edges[w] = edges[e];
+          Handle* handle = getHandle(h);
+          if (edges[w].IsMax())
+            handle->m_maxEdges[axis] = w;
+          else
+            handle->m_minEdges[axis] = w;
+        }
+        ++w;
+      }
+      edges[w] = edges[last + 1];  // the max sentinel
+      m_pHandles[0].m_maxEdges[axis] = w;
+    }
+    for (const btBroadphaseProxy* p : proxies) freeHandle(static_cast<unsigned>(p->m_uniqueId));
+  }
+
+ private:
+  SweepPairCache* cache_;
 };
 
 }  // namespace
@@ -204,6 +277,16 @@ struct Tile {
   // The last update's output sizes: the next one reserves a little more than these, so that
   // output freed between builds (releaseOutput) is mapped once, not grown by doubling.
   std::size_t lastPairs = 0, lastDiscBeads = 0;
+  std::size_t added = 0, removed = 0;  ///< proxies added and removed by this update
+
+  /// Removes the proxies and their pairs: the sweep and prune all at once (removeBulk).
+  void removeProxies(const std::vector<btBroadphaseProxy*>& proxies, btDispatcher& dispatcher) {
+    if (sweepPairs) {
+      static_cast<BulkSweepAndPrune*>(broadphase.get())->removeBulk(proxies);
+      return;
+    }
+    for (btBroadphaseProxy* p : proxies) broadphase->destroyProxy(p, &dispatcher);
+  }
 
   /// How far a point lies outside the region (Chebyshev, on the cut axes; 0 inside).
   double gap(const btVector3& c, const int axis[2]) const {
@@ -400,8 +483,7 @@ struct BulletBroadphase::Impl {
           // dynamic AABB tree) in step with every proxy for ray tests, which nothing here makes.
           t.sweepPairs = std::make_unique<SweepPairCache>();
           t.broadphase = std::make_unique<BulkSweepAndPrune>(boundsMin, boundsMax, t.capacity,
-                                                             t.sweepPairs.get(),
-                                                             /*disableRaycastAccelerator=*/true);
+                                                             t.sweepPairs.get());
         } else {
           t.broadphase = std::make_unique<btDbvtBroadphase>();
         }
@@ -445,6 +527,8 @@ struct BulletBroadphase::Impl {
     if (t.disc) bp->setAabb(t.disc, discMin, discMax, &dispatcher);
     std::vector<BulkSweepAndPrune::NewProxy> fresh;
     std::vector<std::uint32_t> freshBead;
+    std::vector<btBroadphaseProxy*> gone;  // removed together, after the pass
+    std::size_t beyond = 0;                // members now past the keep distance
     t.homes = 0;
     // One pass over the beads and, in step, the member list (both by increasing bead): members
     // retired or beyond the keep distance leave, the others get their boxes, beads within reach
@@ -455,7 +539,7 @@ struct BulletBroadphase::Impl {
       const bool member = read < held && t.members[read].bead == i;
       btBroadphaseProxy* proxy = member ? t.members[read++].proxy : nullptr;
       if (outOfPlay[i]) {  // a retired bead leaves the broadphase for good
-        if (proxy) bp->destroyProxy(proxy, &dispatcher);
+        if (proxy) gone.push_back(proxy);
         continue;
       }
       t.homes += home[i] == static_cast<int>(k) ? 1 : 0;
@@ -463,28 +547,42 @@ struct BulletBroadphase::Impl {
       const double half = (radius[i] + margin) * scale;
       const btVector3 extent(half, half, half);
       if (proxy) {
-        if (d > keep) {
-          bp->destroyProxy(proxy, &dispatcher);
-        } else {
-          bp->setAabb(proxy, centre[i] - extent, centre[i] + extent, &dispatcher);
-          t.members[write++] = {static_cast<std::uint32_t>(i), proxy};
-        }
+        bp->setAabb(proxy, centre[i] - extent, centre[i] + extent, &dispatcher);
+        t.members[write++] = {static_cast<std::uint32_t>(i), proxy};
+        beyond += d > keep ? 1 : 0;
       } else if (d <= reach) {
         fresh.push_back({centre[i] - extent, centre[i] + extent, beadTag(i)});
         freshBead.push_back(static_cast<std::uint32_t>(i));
       }
     }
     for (; read < held; ++read)  // members past the last bead (the bead count fell)
-      bp->destroyProxy(t.members[read].proxy, &dispatcher);
+      gone.push_back(t.members[read].proxy);
     t.members.resize(write);
-    if (t.capacity > 0 && static_cast<int>(write + fresh.size()) + 2 > t.capacity) {
+    // Ghosts past the keep distance leave together, once enough of them have gathered: a removal
+    // costs a pass over the tile's edges and pairs however many go (removeBulk), and a ghost kept
+    // a little longer costs only its box's update. Until then they stay members (correct, if
+    // idle: a pair is reported by its lower bead's home tile alone).
+    if (beyond >= std::max<std::size_t>(kGhostsRemovedTogether, write / 64)) {
+      std::size_t kept = 0;
+      for (const Tile::Member& m : t.members) {
+        if (t.gap(centre[m.bead], cutAxis) > keep)
+          gone.push_back(m.proxy);
+        else
+          t.members[kept++] = m;
+      }
+      t.members.resize(kept);
+    }
+    t.removeProxies(gone, dispatcher);
+    t.removed = gone.size();
+    if (t.capacity > 0 && static_cast<int>(t.members.size() + fresh.size()) + 2 > t.capacity) {
       t.full = true;  // the tiles are made again
       return;
     }
-    // Many new beads (the first build, tiles made again) go into the sweep and prune at once; a
-    // few (beads added later, beads moving into reach) one by one.
+    // The new beads (all of them at the first build, ghosts moving into reach later) go into the
+    // sweep and prune at once.
+    t.added = fresh.size();
     std::vector<btBroadphaseProxy*> handles;
-    if (t.sweepPairs && fresh.size() >= kBulkInsertion) {
+    if (t.sweepPairs) {
       handles = static_cast<BulkSweepAndPrune*>(bp)->addBulk(fresh);
     } else {
       handles.reserve(fresh.size());
@@ -493,9 +591,10 @@ struct BulletBroadphase::Impl {
                                           btBroadphaseProxy::DefaultFilter,
                                           btBroadphaseProxy::AllFilter, &dispatcher));
     }
+    const std::size_t stayed = t.members.size();
     for (std::size_t f = 0; f < handles.size(); ++f)
       t.members.push_back({freshBead[f], handles[f]});
-    std::inplace_merge(t.members.begin(), t.members.begin() + static_cast<long>(write),
+    std::inplace_merge(t.members.begin(), t.members.begin() + static_cast<long>(stayed),
                        t.members.end(), Tile::byBead);
     bp->calculateOverlappingPairs(&dispatcher);
     if (t.sweepPairs) {
@@ -623,10 +722,11 @@ void BulletBroadphase::permute(const std::vector<int>& newOfOld) {
   Impl& m = *impl_;
   for (auto& tile : m.tiles) {
     std::vector<Tile::Member>& members = tile->members;
+    std::vector<btBroadphaseProxy*> gone;
     std::size_t write = 0;
     for (const Tile::Member& b : members) {
       if (b.bead >= newOfOld.size()) {  // not renumbered: gone
-        tile->broadphase->destroyProxy(b.proxy, &m.dispatcher);
+        gone.push_back(b.proxy);
         continue;
       }
       const std::size_t k = static_cast<std::size_t>(newOfOld[b.bead]);
@@ -634,6 +734,7 @@ void BulletBroadphase::permute(const std::vector<int>& newOfOld) {
       members[write++] = {static_cast<std::uint32_t>(k), b.proxy};
     }
     members.resize(write);
+    tile->removeProxies(gone, m.dispatcher);
     std::sort(members.begin(), members.end(), Tile::byBead);
   }
 }
@@ -719,6 +820,8 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
 
   std::size_t pan = 0, beadBead = 0, homes = 0, busiest = 0;
   for (const auto& t : m.tiles) {
+    stats_.proxiesAdded += static_cast<long>(t->added);
+    stats_.proxiesRemoved += static_cast<long>(t->removed);
     pan += t->discBeads.size();
     beadBead += t->beadBead;
     homes += t->homes;

@@ -27,8 +27,10 @@
 //    it (and the pan). A pair closer than r_i + r_j + 2 margin then has both beads in the tile
 //    where its lower-numbered bead lives, and is reported by that tile alone: the pairs are
 //    exactly those of one sweep and prune, so the results do not depend on the tiling. A ghost
-//    leaves a tile only past 1.5 w (hysteresis), and the tiles are cut again when one of them
-//    outgrows its handles or the bed drifts across them. Tiles are updated in parallel.
+//    leaves a tile only past 1.5 w (hysteresis), with the others past it, once a few dozen have
+//    gathered (each removal of any size costs a pass over the tile's edges), and the tiles are
+//    cut again when one of them outgrows its handles or the bed drifts across them. Tiles are
+//    updated in parallel.
 #pragma once
 
 #include <Eigen/Core>
@@ -57,6 +59,8 @@ enum class PairTest { Boxes, Spheres };
 struct BroadphaseStats {
   long updates = 0;            ///< pair-cache refreshes so far
   std::size_t cachePairs = 0;  ///< bead-bead pairs in Bullet's cache at the last update
+  long proxiesAdded = 0;       ///< bead proxies put into the tiles so far (ghosts included)
+  long proxiesRemoved = 0;     ///< and taken out (ghosts leaving, beads retired)
 };
 
 class BulletBroadphase {

@@ -60,17 +60,7 @@ void PairSet::eraseSlot(std::size_t hole) {
 }
 
 void PairSet::eraseAllWith(std::uint32_t a) {
-  // Keys only ever move back (cyclically) into a hole, so a key moved by a removal lands on the
-  // slot just emptied or beyond it: that slot is looked at again and none is passed over. (A key
-  // wrapped from the front to the back has been looked at already.)
-  for (std::size_t s = 0; s < slots_.size();) {
-    const std::uint64_t key = slots_[s];
-    if (key != kEmpty &&
-        (static_cast<std::uint32_t>(key >> 32) == a || static_cast<std::uint32_t>(key) == a))
-      eraseSlot(s);
-    else
-      ++s;
-  }
+  eraseIf([a](std::uint32_t lo, std::uint32_t hi) { return lo == a || hi == a; });
 }
 
 void PairSet::grow() {

@@ -25,6 +25,22 @@ class PairSet {
   bool contains(std::uint32_t a, std::uint32_t b) const;
   /// Removes every pair that holds id a.
   void eraseAllWith(std::uint32_t a);
+  /// Removes every pair {lo, hi} (lo < hi) for which gone(lo, hi) holds, in one pass over the
+  /// table: the removal of many ids at once costs one scan, not one scan each.
+  template <class Gone>
+  void eraseIf(Gone&& gone) {
+    // Keys only ever move back (cyclically) into a hole, so a key moved by a removal lands on the
+    // slot just emptied or beyond it: that slot is looked at again and none is passed over. (A
+    // key wrapped from the front to the back has been looked at already, and kept.)
+    for (std::size_t s = 0; s < slots_.size();) {
+      const std::uint64_t key = slots_[s];
+      if (key != kEmpty &&
+          gone(static_cast<std::uint32_t>(key >> 32), static_cast<std::uint32_t>(key)))
+        eraseSlot(s);
+      else
+        ++s;
+    }
+  }
   /// Empties the set and gives back its table.
   void clear();
 

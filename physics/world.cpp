@@ -88,6 +88,8 @@ void World::invalidateNeighbors() { neighborsStale_ = true; }
 
 int World::broadphaseTiles() const { return broadphase_->tileCount(); }
 
+const BroadphaseStats& World::broadphaseStats() const { return broadphase_->stats(); }
+
 void World::markDiscBeads() {
   discBead_.assign(particles_.size(), 0);
   for (const int b : discBeads_) discBead_[static_cast<std::size_t>(b)] = 1;

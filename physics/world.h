@@ -117,6 +117,8 @@ class World {
   double time() const { return diag_.time; }
   /// Sweep-and-prune tiles in use (WorldSettings::broadphaseTiles; 0 before the first build).
   int broadphaseTiles() const;
+  /// Bullet's counts so far: pair-cache refreshes, proxies put into and taken out of the tiles.
+  const BroadphaseStats& broadphaseStats() const;
   const StepDiagnostics& diagnostics() const { return diag_; }
   const NeighborList& neighbors() const { return neighbors_; }
   /// Forces the neighbour list to be rebuilt now (e.g. after moving beads by hand).

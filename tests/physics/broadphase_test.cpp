@@ -84,6 +84,28 @@ std::size_t missing(const PairSet& wanted, const PairSet& have) {
   return m;
 }
 
+/// Adds beads of another packing, every `step`-th of its 2000 sites, spread through the slab (x
+/// stretched by 1.5).
+void addSpreadBeads(Packing& p, std::vector<std::uint8_t>& lost, std::uint64_t seed,
+                    std::size_t step) {
+  const Packing more = densePacking(seed);
+  for (std::size_t i = 0; i < 2000; i += step) {
+    p.position.push_back(more.position[i] + Eigen::Vector3d(0.5 * more.position[i].x(), 0, 0));
+    p.radius.push_back(more.radius[i]);
+    lost.push_back(0);
+  }
+}
+
+/// Brute force's pairs within 2 margin, without those of retired beads.
+PairSet pairsInPlay(const Packing& p, const std::vector<std::uint8_t>& lost, double margin) {
+  PairSet want = bruteForcePairs(p.position, p.radius, 2.0 * margin);
+  for (auto it = want.begin(); it != want.end();)
+    it = lost[static_cast<std::size_t>(it->first)] || lost[static_cast<std::size_t>(it->second)]
+             ? want.erase(it)
+             : std::next(it);
+  return want;
+}
+
 // Bullet alone: with AABBs of half-size r + margin every pair closer than r_i + r_j + 2 margin is
 // reported (the AABBs of such spheres must overlap), pairs come as i < j without self pairs, and
 // retired beads are paired with nothing.
@@ -235,14 +257,7 @@ TEST(Broadphase, TilesFindExactlyThePairsOfOneSweepAndPrune) {
   for (int round = 0; round < 12; ++round) {
     if (round == 3)
       for (std::size_t i = 0; i < lost.size(); i += 20) lost[i] = 1;
-    if (round == 5) {  // 200 beads added, spread through the slab
-      const Packing more = densePacking(22);
-      for (std::size_t i = 0; i < 2000; i += 10) {
-        p.position.push_back(more.position[i] + Eigen::Vector3d(0.5 * more.position[i].x(), 0, 0));
-        p.radius.push_back(more.radius[i]);
-        lost.push_back(0);
-      }
-    }
+    if (round == 5) addSpreadBeads(p, lost, 22, 10);  // 200 beads added
     if (round == 7) {  // renumbered, as the World's spatial re-sort does
       std::vector<int> newOfOld(p.position.size());
       std::iota(newOfOld.begin(), newOfOld.end(), 0);
@@ -263,11 +278,7 @@ TEST(Broadphase, TilesFindExactlyThePairsOfOneSweepAndPrune) {
       for (auto& x : p.position) x.x() += 0.036;
     for (auto& x : p.position) x += Eigen::Vector3d(move(rng), move(rng), move(rng));
 
-    PairSet want = bruteForcePairs(p.position, p.radius, 2.0 * margin);
-    for (auto it = want.begin(); it != want.end();)
-      it = lost[static_cast<std::size_t>(it->first)] || lost[static_cast<std::size_t>(it->second)]
-               ? want.erase(it)
-               : std::next(it);
+    const PairSet want = pairsInPlay(p, lost, margin);
     std::set<int> wantDisc;
     for (std::size_t k = 0; k < bps.size(); ++k) {
       bps[k]->update(p.position, p.radius, lost, margin, pairs, discBeads, PairTest::Spheres);
@@ -295,6 +306,61 @@ TEST(Broadphase, TilesFindExactlyThePairsOfOneSweepAndPrune) {
     }
     EXPECT_GT(want.size(), 2000u);
   }
+}
+
+// Ghosts come and go at every build of a tiled bed (broadphase_bullet.h), and the sweep and
+// prune takes them in and gives them back in batches (addBulk, removeBulk: one pass over each
+// axis), the ghosts past the keep distance a few dozen at a time. Over rounds of moves of up to
+// 4 mm a round (tens of ghosts crossing the bands each round), beads retired and beads added, 4
+// tiles report exactly the box pairs of one sweep and prune, and the sphere pairs of brute force.
+TEST(Broadphase, GhostsComingAndGoingInBatchesKeepThePairsExact) {
+  Packing p = densePacking(31);
+  for (auto& x : p.position) x.x() *= 2.0;  // a slab 144 mm long, 72 mm wide and high
+  const double margin = 1e-3;
+  BulletBroadphase one, four;
+  one.setTiles(1);
+  four.setTiles(4);
+  std::vector<std::uint8_t> lost(p.position.size(), 0);
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> move(-4e-3, 4e-3);
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> discBeads;
+  long removedBefore = 0, addedBefore = 0, roundsWithAdditions = 0, batchedRemovals = 0;
+  for (int round = 0; round < 10; ++round) {
+    if (round == 4)
+      for (std::size_t i = 3; i < lost.size(); i += 15) lost[i] = 1;
+    if (round == 6) addSpreadBeads(p, lost, 32, 20);  // 100 beads added
+    if (round > 0)
+      for (auto& x : p.position) x += Eigen::Vector3d(move(rng), move(rng), move(rng));
+
+    one.update(p.position, p.radius, lost, margin, pairs, discBeads, PairTest::Boxes);
+    const PairSet boxesOne(pairs.begin(), pairs.end());
+    four.update(p.position, p.radius, lost, margin, pairs, discBeads, PairTest::Boxes);
+    const PairSet boxesFour(pairs.begin(), pairs.end());
+    EXPECT_EQ(boxesFour.size(), pairs.size()) << "round " << round;  // no pair twice
+    EXPECT_EQ(boxesFour, boxesOne) << "round " << round;
+
+    const PairSet want = pairsInPlay(p, lost, margin);
+    four.update(p.position, p.radius, lost, margin, pairs, discBeads, PairTest::Spheres);
+    EXPECT_EQ(PairSet(pairs.begin(), pairs.end()), want) << "round " << round;
+    EXPECT_GT(want.size(), 1000u);
+    EXPECT_EQ(four.tileCount(), 4);
+
+    const BroadphaseStats& s = four.stats();
+    const long removed = s.proxiesRemoved - removedBefore, added = s.proxiesAdded - addedBefore;
+    removedBefore = s.proxiesRemoved;
+    addedBefore = s.proxiesAdded;
+    if (round == 0) continue;
+    roundsWithAdditions += added >= 30 ? 1 : 0;
+    if (round == 4) continue;  // the retired beads leave at once
+    // Ghosts past the keep distance leave a tile in batches of at least 32.
+    EXPECT_TRUE(removed == 0 || removed >= 32) << removed << " removed in round " << round;
+    batchedRemovals += removed >= 32 ? 1 : 0;
+  }
+  // The cases under test happened: tens of ghosts came in every round (33-134 when written,
+  // against 2 884 proxies at the first update), and batches of them left in some.
+  EXPECT_GE(roundsWithAdditions, 8);
+  EXPECT_GE(batchedRemovals, 2);
 }
 
 // Bullet may look at the scene from any rigid frame: the boxes of two beads closer than

@@ -9,6 +9,7 @@
 #include <set>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 namespace discsim {
 namespace {
@@ -77,6 +78,38 @@ TEST(PairSet, EveryPairOfAnIdGoesAndNoOther) {
   EXPECT_EQ(set.size(), 0u);
   EXPECT_FALSE(set.contains(1, 2));
   EXPECT_THROW(set.insert(5, 5), std::invalid_argument);
+}
+
+// eraseIf removes many ids' pairs in one pass, as the sweep and prune's bulk removal does: the
+// pairs of every id in a set go (a fifth of all ids, in runs and scattered, with keys wrapped
+// around the table's end), every other pair stays.
+TEST(PairSet, EraseIfRemovesThePairsOfManyIdsAtOnce) {
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<std::uint32_t> id(0, 4000);
+  PairSet set;
+  Reference reference;
+  for (int k = 0; k < 30000; ++k) {
+    const std::uint32_t a = id(rng), b = id(rng);
+    if (a == b) continue;
+    set.insert(a, b);
+    reference.insert(ordered(a, b));
+  }
+  std::vector<std::uint8_t> gone(4001, 0);
+  for (std::uint32_t a = 100; a < 300; ++a) gone[a] = 1;  // a run of ids
+  for (int k = 0; k < 600; ++k) gone[id(rng)] = 1;        // and scattered ones
+  set.eraseIf([&](std::uint32_t lo, std::uint32_t hi) { return gone[lo] || gone[hi]; });
+  std::size_t removed = 0;
+  for (auto it = reference.begin(); it != reference.end();) {
+    if (gone[it->first] || gone[it->second]) {
+      it = reference.erase(it);
+      ++removed;
+    } else {
+      ++it;
+    }
+  }
+  EXPECT_GT(removed, 8000u);
+  expectSame(set, reference);
+  for (const auto& [lo, hi] : reference) EXPECT_TRUE(set.contains(hi, lo));
 }
 
 }  // namespace
