@@ -360,21 +360,63 @@ int runCase(const RunRequest& request, std::ostream& console) {
   int exitCode = 0;
   HealthCheck health(*world, c.spinSpeed);
 
+  // The next step whose beads are read below (a series row, a sample, a snapshot, a frame, a
+  // checkpoint, the last step): the steps up to it are fused (World::advanceSteps), and only the
+  // diagnostics are read between them (the beads are then half a step ahead). A failed health
+  // check or a stop ends them early.
+  auto nextReadStep = [&](long k) {
+    long next = totalSteps;
+    for (const long every : {seriesSteps, sampleSteps, snapshotSteps, frameSteps, checkpointSteps})
+      if (every > 0) next = std::min(next, (k / every + 1) * every);
+    return request.afterSpinStep ? std::min(next, k + 1) : next;
+  };
+  auto printProgress = [&](long k, const StepDiagnostics& d) {
+    const double wall = wallNow();
+    if (!request.progress || (wall < nextProgress && k != totalSteps)) return wall;
+    const double rate = (k - stepsAtStart) / std::max(wall, 1e-9);
+    const std::string line = format(
+        "  t %7.2f / %.2f s  ETA %s  %.2f M particle-steps/s  KE %.2e J  pp/bead %.2f  "
+        "lost %d",
+        k * dt, spinTime, duration((totalSteps - k) / rate).c_str(),
+        1e-6 * rate * static_cast<double>(beads), d.kineticEnergy,
+        d.contactsPP / static_cast<double>(beads), d.beadsLost);
+    if (tty)
+      std::fprintf(stderr, "\r%s\033[K%s", line.c_str(), k == totalSteps ? "\n" : "");
+    else
+      std::fprintf(stderr, "%s\n", line.c_str());
+    nextProgress = wall + (tty ? 0.5 : 30.0);
+    return wall;
+  };
+
   for (long& k = state.spinStep; k < totalSteps;) {
-    world->step();
-    ++k;
-    if (request.afterSpinStep) request.afterSpinStep(*world, k);
-    if (HealthReport r = health.check(*world)) {
+    HealthReport failure;
+    bool stopped = false;
+    world->advanceSteps(nextReadStep(k) - k, [&] {
+      ++k;
+      if (request.afterSpinStep) request.afterSpinStep(*world, k);  // (a batch of one step)
+      if ((failure = health.check(*world))) return false;
+      const StepDiagnostics& d = world->diagnostics();
+      if (d.maxForcePP > state.fcMax) {
+        state.fcMax = d.maxForcePP;
+        state.fcMaxTime = world->time() - spinStart;
+        state.fcMaxPoint = d.maxForcePPPoint;
+      }
+      state.fcMaxWall = std::max(state.fcMaxWall, d.maxForcePW);
+      const double wall = printProgress(k, d);
+      stopped = request.stopAfterWallSeconds > 0.0 && wall > request.stopAfterWallSeconds &&
+                k < totalSteps;
+      return !stopped;
+    });
+    if (failure) {
       series << timeseriesRow(*world, "spin");
-      return numericalFailure(r, "spinning");
+      return numericalFailure(failure, "spinning");
+    }
+    if (stopped) {
+      log(format("stopped at t = %.4f s on request (resume with --resume %s)", world->time(),
+                 out.c_str()));
+      return 3;
     }
     const StepDiagnostics& d = world->diagnostics();
-    if (d.maxForcePP > state.fcMax) {
-      state.fcMax = d.maxForcePP;
-      state.fcMaxTime = world->time() - spinStart;
-      state.fcMaxPoint = d.maxForcePPPoint;
-    }
-    state.fcMaxWall = std::max(state.fcMaxWall, d.maxForcePW);
     if (seriesSteps && k % seriesSteps == 0) series << timeseriesRow(*world, "spin");
     if (sampleSteps && k % sampleSteps == 0) {
       state.blocks.push_back({world->time() - spinStart,
@@ -419,27 +461,6 @@ int runCase(const RunRequest& request, std::ostream& console) {
       }
       fs::rename(freshFile, checkpointFile);
       state.wallSecondsBefore = wallSoFar;
-    }
-    const double wall = wallNow();
-    if (request.progress && (wall >= nextProgress || k == totalSteps)) {
-      const double rate = (k - stepsAtStart) / std::max(wall, 1e-9);
-      const std::string line = format(
-          "  t %7.2f / %.2f s  ETA %s  %.2f M particle-steps/s  KE %.2e J  pp/bead %.2f  "
-          "lost %d",
-          k * dt, spinTime, duration((totalSteps - k) / rate).c_str(),
-          1e-6 * rate * static_cast<double>(beads), d.kineticEnergy,
-          d.contactsPP / static_cast<double>(beads), d.beadsLost);
-      if (tty)
-        std::fprintf(stderr, "\r%s\033[K%s", line.c_str(), k == totalSteps ? "\n" : "");
-      else
-        std::fprintf(stderr, "%s\n", line.c_str());
-      nextProgress = wall + (tty ? 0.5 : 30.0);
-    }
-    if (request.stopAfterWallSeconds > 0.0 && wall > request.stopAfterWallSeconds &&
-        k < totalSteps) {
-      log(format("stopped at t = %.4f s on request (resume with --resume %s)", world->time(),
-                 out.c_str()));
-      return 3;
     }
   }
   series.close();

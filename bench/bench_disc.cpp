@@ -64,16 +64,17 @@ double processCpuSeconds() {
 /// bench/profile-instructions can count the instructions of exactly these steps (callgrind's
 /// --toggle-collect=*timedSteps*), without the filling, settling and warm-up.
 [[gnu::noinline]] bool timedSteps(Variant& v, long steps, double& guard) {
-  for (long s = 0; s < steps; ++s) {
-    v.world->step();
+  bool healthy = true;
+  v.world->advanceSteps(steps, [&] {
     const auto g0 = std::chrono::steady_clock::now();
     if (const discsim::HealthReport r = v.health->check(*v.world)) {
       std::fprintf(stderr, "health check fired: %s\n", r.message.c_str());
-      return false;
+      healthy = false;
     }
     guard += std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
-  }
-  return true;
+    return healthy;
+  });
+  return healthy;
 }
 
 /// Time per element of a streaming update of a 160 KB array (it stays in a core's L2 cache) on

@@ -114,12 +114,12 @@ Result measure(long target, int threads, double settle, double warmup, double se
   const long steps = std::max(1L, std::lround(seconds / c.world.timeStep));
   const auto t0 = std::chrono::steady_clock::now();
   double pp = 0.0, pw = 0.0;  // contacts summed over the timed steps
-  for (long s = 0; s < steps; ++s) {
-    world->step();
+  world->advanceSteps(steps, [&] {
     const discsim::StepDiagnostics& now = world->diagnostics();
     pp += now.contactsPP;
     pw += now.contactsPW;
-  }
+    return true;
+  });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const discsim::StepDiagnostics& d = world->diagnostics();
   const discsim::BroadphaseStats& b = world->broadphaseStats();

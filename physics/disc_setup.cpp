@@ -42,11 +42,11 @@ double settleBed(World& world, const DiscCase& c, const std::function<void(const
   const double n = static_cast<double>(std::max<std::size_t>(world.particles().size(), 1));
   while (world.time() - start < c.maxSettleTime) {
     double peak = 0.0;
-    for (long s = 0; s < stepsPerWindow; ++s) {
-      world.step();
+    world.advanceSteps(stepsPerWindow, [&] {
       if (afterStep) afterStep(world);
       peak = std::max(peak, world.diagnostics().kineticEnergy / n);
-    }
+      return true;
+    });
     if (progress) progress(world);
     if (peak < c.settledKineticPerBead && world.time() - start >= c.minSettleTime - 1e-12) break;
   }

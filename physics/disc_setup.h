@@ -36,8 +36,9 @@ std::unique_ptr<World> makeDiscWorld(const DiscCase& c);
 
 /// Steps with the pan at rest until KE per bead stays below the threshold over 0.05 s (and at
 /// least minSettleTime has passed) or the cap is reached; returns the settling time (s).
-/// progress(t) is called every ~0.05 s, afterStep after every step (e.g. a health check; it may
-/// throw to stop the settling).
+/// progress(t) is called every ~0.05 s, between whole steps; afterStep after every step (e.g. a
+/// health check; it may throw to stop the settling), between fused steps (World::advanceSteps):
+/// it may read the diagnostics, while the beads are half a step ahead (World::halfStepAhead).
 double settleBed(World& world, const DiscCase& c,
                  const std::function<void(const World&)>& progress = {},
                  const std::function<void(const World&)>& afterStep = {});

@@ -32,7 +32,10 @@
 // The report names the bead, its position and velocity, its deepest contact (partner bead or
 // pan feature and overlap / d) and the time step against its stability limits
 // (World::timeStepCheck). Reads the ParticleStore, the neighbour list, the pan geometry and the
-// step diagnostics only; it never changes the World.
+// step diagnostics only; it never changes the World. Between fused steps (World::advanceSteps)
+// the events are found from the step's diagnostics and the retired beads (those keep the step's
+// state) as between whole steps; a report's other positions and velocities are then those of
+// half a step later (World::halfStepAhead: x at t + dt, v at t + dt/2).
 #pragma once
 
 #include <Eigen/Core>

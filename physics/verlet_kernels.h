@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The two half-steps of velocity Verlet over a range of beads, written over plain arrays so that
 // the compiler vectorises them (built for SSE2, AVX2 and AVX-512, picked at run time). Each is
-// the per-bead update of World::integrateFirstHalf / integrateSecondHalf, operation for
+// the per-bead update of World::integrateFirstHalf / finishBeads, operation for
 // operation, so the results are bit-identical to the scalar loops they replace:
 //
 //   first half:  v += (dt/2) F/m,  x += dt v,  w += (dt/2) T/I,  edem rolling budget on w

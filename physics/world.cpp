@@ -192,6 +192,8 @@ void readVector(std::istream& in, std::vector<T>& v, std::uint64_t expected, con
 }  // namespace
 
 void World::saveState(std::ostream& out) const {
+  if (halfStepAhead_)
+    throw std::logic_error("state saved between fused steps (World::advanceSteps)");
   const ParticleStore& p = particles_;
   writeRaw(out, kStateMagic);
   writeRaw(out, static_cast<std::uint64_t>(p.size()));
@@ -389,6 +391,7 @@ void World::loadState(std::istream& in) {
   // advance the contact springs a second time); the list is valid for positionAtBuild_.
   markDiscBeads();
   prepared_ = true;
+  halfStepAhead_ = false;
   neighborsStale_ = listValid == 0;
 }
 
@@ -563,14 +566,27 @@ void World::updateNeighbors() {
   diag_.broadphaseSeconds += secondsSince(t0);
 }
 
-void World::step() {
+void World::step() { advanceSteps(1); }
+
+void World::advanceSteps(long count, const std::function<bool()>& afterStep) {
+  for (long s = 0; s < count; ++s) {
+    stepOnce(s + 1 < count);
+    if (afterStep && !afterStep()) return;
+  }
+}
+
+void World::stepOnce(bool fuseNext) {
   if (!prepared_ || preparedBeads_ != particles_.size() ||
-      planeTouching_.size() != particles_.size() * planes_.size())
+      planeTouching_.size() != particles_.size() * planes_.size()) {
+    if (halfStepAhead_)
+      throw std::logic_error("beads added or changed between fused steps (World::advanceSteps)");
     prepare();
+  }
   const double dt = settings_.timeStep;
 
   auto t0 = Clock::now();
-  integrateFirstHalf();
+  if (!halfStepAhead_) integrateFirstHalf();  // else the last step made it (fused)
+  halfStepAhead_ = false;
   diag_.integrationSeconds += secondsSince(t0);
 
   if (disc_) {
@@ -580,24 +596,32 @@ void World::step() {
   const double halfSkin = 0.5 * settings_.skin;
   if (neighborsStale_ || maxDisplacement2_ > halfSkin * halfSkin) updateNeighbors();
 
+  // The forces, each bead's second half-step as soon as its force is complete (finishBeads),
+  // and with fuseNext the next step's first half-step of the bead too; then the step's sums over
+  // the beads.
   t0 = Clock::now();
+  prepareSecondHalf();
+  finishInForces_ = true;
+  fuseFirstHalf_ = fuseNext;
   (this->*computeForcesFn_)();
+  finishInForces_ = fuseFirstHalf_ = false;
   diag_.forceSeconds += secondsSince(t0);
 
   t0 = Clock::now();
-  integrateSecondHalf();
+  sumStepEnergies();
+  if (fuseNext) {
+    maxDisplacement2_ = *std::max_element(threadMax_.begin(), threadMax_.end());
+    halfStepAhead_ = true;
+  }
   diag_.integrationSeconds += secondsSince(t0);
   ++diag_.step;
   diag_.time += dt;
 }
 
-void World::advance(double duration) {
-  const long steps = std::lround(duration / settings_.timeStep);
-  for (long s = 0; s < steps; ++s) step();
-}
+void World::advance(double duration) { advanceSteps(std::lround(duration / settings_.timeStep)); }
 
 namespace {
-constexpr std::size_t kRowGrain = 128;  ///< Verlet-list rows per chunk of the pair loop
+constexpr std::size_t kRowGrain = 256;  ///< Verlet-list rows per chunk of the pair loop
 }  // namespace
 
 // The contact loops run over the force blocks (force_blocks.h), block b on thread b mod
@@ -650,78 +674,99 @@ verlet::BeadArrays World::beadArrays() {
           flat(positionAtBuild_), p.mass.data(),    p.inertia.data()};
 }
 
-void World::integrateFirstHalf() {
-  const double dt = settings_.timeStep;
-  const bool edem = settings_.rollingModel == rolling::Model::Edem;
+double World::firstHalfRange(std::size_t begin, std::size_t end, double maxD2) {
   const verlet::BeadArrays arrays = beadArrays();
+  const bool edem = settings_.rollingModel == rolling::Model::Edem;
+  // In pieces, with the squared displacements on the stack (no array of N kept for them).
+  constexpr std::size_t kPiece = 512;
+  double displacement2[kPiece];
+  for (std::size_t from = begin; from < end; from += kPiece) {
+    const std::size_t to = std::min(end, from + kPiece);
+    verlet::firstHalf(arrays, from, to, settings_.timeStep, edem, displacement2);
+    for (std::size_t k = 0; k < to - from; ++k) maxD2 = std::max(maxD2, displacement2[k]);
+  }
+  return maxD2;
+}
+
+void World::integrateFirstHalf() {
   threadMax_.assign(static_cast<std::size_t>(pool_->size()), maxDisplacement2_);
   forEachBeadRange([&](std::size_t begin, std::size_t end, int thread) {
-    // In pieces, with the squared displacements on the stack (no array of N kept for them).
-    constexpr std::size_t kPiece = 512;
-    double displacement2[kPiece];
-    double maxD2 = threadMax_[static_cast<std::size_t>(thread)];
-    for (std::size_t from = begin; from < end; from += kPiece) {
-      const std::size_t to = std::min(end, from + kPiece);
-      verlet::firstHalf(arrays, from, to, dt, edem, displacement2);
-      for (std::size_t k = 0; k < to - from; ++k) maxD2 = std::max(maxD2, displacement2[k]);
-    }
-    threadMax_[static_cast<std::size_t>(thread)] = maxD2;
+    double& maxD2 = threadMax_[static_cast<std::size_t>(thread)];
+    maxD2 = firstHalfRange(begin, end, maxD2);
   });
   maxDisplacement2_ = *std::max_element(threadMax_.begin(), threadMax_.end());
 }
 
-void World::integrateSecondHalf() {
-  ParticleStore& p = particles_;
-  const double dt = settings_.timeStep;
-  const bool edem = settings_.rollingModel == rolling::Model::Edem;
-  const Eigen::Vector3d g = settings_.gravity;
-  const std::size_t n = p.size();
-  const verlet::BeadArrays arrays = beadArrays();
-  verlet::PanBounds pan{};
+void World::prepareSecondHalf() {
+  const std::size_t n = particles_.size();
+  SecondHalfInputs& in = secondHalf_;
+  in.arrays = beadArrays();
+  in.hasPan = disc_.has_value();
   if (disc_) {
     const DiscSpec& spec = disc_->spec();
     for (int c = 0; c < 3; ++c) {
-      pan.origin[c] = spec.origin[c];
-      pan.e1[c] = disc_->across()[c];
-      pan.e2[c] = disc_->upSlope()[c];
-      pan.e3[c] = disc_->axis()[c];
+      in.pan.origin[c] = spec.origin[c];
+      in.pan.e1[c] = disc_->across()[c];
+      in.pan.e2[c] = disc_->upSlope()[c];
+      in.pan.e3[c] = disc_->axis()[c];
     }
-    pan.heightLimit = spec.depth + 2.0 * spec.radius;
+    in.pan.heightLimit = spec.depth + 2.0 * spec.radius;
     const double outer = spec.radius + 2.0 * spec.lipRadius;
-    pan.outerRadius2 = outer * outer;
+    in.pan.outerRadius2 = outer * outer;
   }
+  for (int c = 0; c < 3; ++c) in.gravity[c] = settings_.gravity[c];
+  threadMax_.assign(static_cast<std::size_t>(pool_->size()), maxDisplacement2_);
+  beadStatus_.resize(n);
+  beadKinetic_.resize(n);
+  beadGravityDot_.resize(n);
+  beadSpecific_.resize(n);
+}
+
+void World::finishBeads(std::size_t begin, std::size_t end, int thread) {
+  if (begin >= end) return;
+  addCrossShares(begin, end);
+  const SecondHalfInputs& in = secondHalf_;
+  const verlet::BeadEnergies energies{beadKinetic_.data() + begin, beadGravityDot_.data() + begin,
+                                      beadSpecific_.data() + begin};
+  verlet::secondHalf(in.arrays, particles_.lost.data(), in.hasPan ? &in.pan : nullptr, begin, end,
+                     settings_.timeStep, settings_.rollingModel == rolling::Model::Edem,
+                     beadStatus_.data(), in.gravity, energies);
+  if (!fuseFirstHalf_) return;
+  // The next step's first half-step, but for the beads to be retired (sumStepEnergies): those
+  // keep this step's state. (A retired bead is fixed, so the first half would leave it as it
+  // is; and the list is rebuilt at the next step whatever their displacement.)
+  double& maxD2 = threadMax_[static_cast<std::size_t>(thread)];
+  std::size_t run = begin;
+  for (std::size_t i = begin; i < end; ++i) {
+    if (beadStatus_[i] == 0) continue;
+    maxD2 = firstHalfRange(run, i, maxD2);
+    run = i + 1;
+  }
+  maxD2 = firstHalfRange(run, end, maxD2);
+}
+
+void World::sumStepEnergies() {
+  ParticleStore& p = particles_;
+  const std::size_t n = p.size();
   const std::size_t chunks = beadChunks();
   chunkSums_.assign(chunks, ChunkSums{});
-  beadStatus_.resize(n);
-  const double gravity[3] = {g.x(), g.y(), g.z()};
+  // Per chunk of kBeadChunk beads, in bead order: the same sums whatever the number of threads.
   forEachBeadRange([&](std::size_t begin, std::size_t end, int) {
-    addCrossShares(begin, end);
-    // In pieces of whole chunks (ranges start on a chunk), the kernel's per-bead energy terms on
-    // the stack; each chunk sums them in bead order, as before the kernel made them.
-    constexpr std::size_t kPiece = 8 * kBeadChunk;
-    double kinetic[kPiece], gravityDot[kPiece], specific[kPiece];
-    const verlet::BeadEnergies energies{kinetic, gravityDot, specific};
-    for (std::size_t from = begin; from < end; from += kPiece) {
-      const std::size_t to = std::min(end, from + kPiece);
-      verlet::secondHalf(arrays, p.lost.data(), disc_ ? &pan : nullptr, from, to, dt, edem,
-                         beadStatus_.data(), gravity, energies);
-      for (std::size_t chunkBegin = from; chunkBegin < to; chunkBegin += kBeadChunk) {
-        ChunkSums sums;
-        for (std::size_t i = chunkBegin; i < std::min(to, chunkBegin + kBeadChunk); ++i) {
-          if (p.lost[i]) continue;
-          if (beadStatus_[i] != 0) {
-            ++sums.flagged;
-            continue;
-          }
-          const std::size_t k = i - from;
-          sums.kinetic += kinetic[k];
-          sums.potential -= gravityDot[k];
-          sums.mass += p.mass[i];
-          if (specific[k] > sums.maxSpecific)
-            sums.maxSpecific = specific[k], sums.maxBead = static_cast<long>(i);
+    for (std::size_t chunkBegin = begin; chunkBegin < end; chunkBegin += kBeadChunk) {
+      ChunkSums sums;
+      for (std::size_t i = chunkBegin; i < std::min(end, chunkBegin + kBeadChunk); ++i) {
+        if (p.lost[i]) continue;
+        if (beadStatus_[i] != 0) {
+          ++sums.flagged;
+          continue;
         }
-        chunkSums_[chunkBegin / kBeadChunk] = sums;
+        sums.kinetic += beadKinetic_[i];
+        sums.potential -= beadGravityDot_[i];
+        sums.mass += p.mass[i];
+        if (beadSpecific_[i] > sums.maxSpecific)
+          sums.maxSpecific = beadSpecific_[i], sums.maxBead = static_cast<long>(i);
       }
+      chunkSums_[chunkBegin / kBeadChunk] = sums;
     }
   });
   ChunkSums total;
@@ -947,9 +992,15 @@ void World::computeForces() {
   // 1. Block by block: each bead's walls (wallForces), then the particle-particle contacts over
   // the Verlet list, each pair once. Touching pairs are gathered into batches and evaluated by the
   // vectorised law (pair_batch.h); the results are then applied in pair order.
+  // With finishInForces_, each bead's second half-step too, once its force is complete. Blocks
+  // are run one after the other on one thread (forEachBlock), side by side on more.
+  const bool finish = finishInForces_;
+  const bool inOrder = pool_->size() == 1 || blocks_.count() <= 1;
+  for (auto& s : scratch_) s->deferred.clear();
   forEachBlock([&](int block, int thread) {
     ForceTally tally;
     PairBatch& b = scratch_[static_cast<std::size_t>(thread)]->batch;
+    std::vector<int>& deferred = scratch_[static_cast<std::size_t>(thread)]->deferred;
     int pairOf[PairBatch::kLanes];
     std::size_t beadI[PairBatch::kLanes], beadJ[PairBatch::kLanes];
     b.count = 0;
@@ -1084,9 +1135,13 @@ void World::computeForces() {
             const std::size_t pairAhead = static_cast<std::size_t>(touchPair[c + kPrefetch]);
             const std::size_t ahead = static_cast<std::size_t>(partner[pairAhead]);
             __builtin_prefetch(p.invMass.data() + ahead);
+            __builtin_prefetch(p.invInertia.data() + ahead);
             __builtin_prefetch(p.velocity[ahead].data());
             __builtin_prefetch(p.angularVelocity[ahead].data());
             __builtin_prefetch(neighbors_.history.shear[pairAhead].data());
+            // and the partner's sums the pair's share goes to (read, then written back)
+            __builtin_prefetch(p.force[ahead].data(), 1);
+            __builtin_prefetch(p.torque[ahead].data(), 1);
           }
           const int k = touchPair[c];
           const std::size_t i = static_cast<std::size_t>(touchRow[c]);
@@ -1140,14 +1195,43 @@ void World::computeForces() {
           }
           if (b.count == PairBatch::kLanes) flush();
         }
+        // The chunk's beads have all their forces now (their rows and every row above them in the
+        // block are evaluated), but for the cross shares from blocks below: while their data is in
+        // cache, the second half-step (finishBeads).
+        if (finish) {
+          if (b.count > 0) flush();
+          if (inOrder) {
+            finishBeads(rowBegin, rowEnd, thread);
+          } else {
+            // With blocks side by side, a bead with cross pairs waits for the blocks below (the
+            // pass after this loop); the others are moved now, by runs.
+            std::size_t run = rowBegin;
+            for (std::size_t i = rowBegin; i < rowEnd; ++i) {
+              if (blocks_.crossStart[i] == blocks_.crossStart[i + 1]) continue;
+              finishBeads(run, i, thread);
+              deferred.push_back(static_cast<int>(i));
+              run = i + 1;
+            }
+            finishBeads(run, rowEnd, thread);
+          }
+        }
       }
     }
     if (b.count > 0) flush();
     tallies_[static_cast<std::size_t>(thread)].merge(tally);
   });
 
-  // 2. Each bead's cross pairs' shares are added by integrateSecondHalf, bead range by bead
-  // range, just before the bead is moved (addCrossShares): one barrier fewer per step.
+  // 2. The beads with cross pairs, when the blocks ran side by side: their cross pairs' shares
+  // (addCrossShares) and their second half-step, now that every block is done. (Blocks run in
+  // order add them in the loop above; without finishInForces_ prepare adds them.)
+  if (finish && !inOrder) {
+    pool_->run(
+        [&](int thread) {
+          for (int i : scratch_[static_cast<std::size_t>(thread)]->deferred)
+            finishBeads(static_cast<std::size_t>(i), static_cast<std::size_t>(i) + 1, thread);
+        },
+        std::min(pool_->size(), blocks_.count()));
+  }
 
   // The threads' diagnostics, combined in thread order (maxima and counts do not depend on it;
   // the elastic energy, a test diagnostic, may differ in its last bits between thread counts).

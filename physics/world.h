@@ -2,16 +2,21 @@
 // The DEM world: beads, the pan and optional plane walls, advanced by velocity Verlet.
 //
 // Step stages (each timed in StepDiagnostics):
-//   integrateFirstHalf   v += dt/2 F/m, w += dt/2 T/I (+ edem rolling budget), x += dt v
+//   integrateFirstHalf   v += dt/2 F/m, w += dt/2 T/I (+ edem rolling budget), x += dt v (in
+//                        advanceSteps made by the last step's force loop, bead by bead)
 //   advance pan          spin angle += Omega dt; Bullet's kinematic pan body gets the new pose
 //   updateNeighbors      only when some bead moved more than skin/2 since the last build
 //                        (Verlet criterion): Bullet's broadphase + exact distance filter
-//   computeForces        gravity, pp contacts over the Verlet list, pan and plane contacts
-//   integrateSecondHalf  the cross-block pairs' shares (addCrossShares, timed here), then
-//                        v += dt/2 F/m, w += dt/2 T/I; energies, NaN and lost-bead checks
+//   computeForces        gravity, pp contacts over the Verlet list, pan and plane contacts;
+//                        and, chunk by chunk as each bead's force is complete, the second half:
+//                        the cross-block pairs' shares (addCrossShares), then v += dt/2 F/m,
+//                        w += dt/2 T/I, each bead's energy terms, NaN and lost-bead checks
+//                        (finishBeads; timed with the forces)
+//   sumStepEnergies      the energy sums over the beads; retires the flagged beads
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <optional>
@@ -111,8 +116,20 @@ class World {
   /// One time step. The first call checks dt (throws std::invalid_argument when too large and
   /// not forced) and builds the neighbour list.
   void step();
-  /// Steps until the simulated time has advanced by `duration` (unit: s).
+  /// `count` time steps, bit for bit as `count` calls of step() make them, in fewer passes over
+  /// the bead arrays: between two of the steps nothing outside looks at the beads, so each
+  /// step's force loop also makes the next step's first half-step (x += dt v, ...) for each bead
+  /// it has finished. `afterStep`, if given, is called after each step; it may read the
+  /// diagnostics() (those of the step just made) but, before the last step, the beads are half
+  /// a step ahead: positions of the next step, velocities of the half step between
+  /// (halfStepAhead()). When it returns false the steps stop there, still half a step ahead;
+  /// the next step() or advanceSteps() goes on from there exactly. Beads must not be changed,
+  /// nor the state saved, while half a step ahead (std::logic_error).
+  void advanceSteps(long count, const std::function<bool()>& afterStep = {});
+  /// Steps until the simulated time has advanced by `duration` (unit: s), fused (advanceSteps).
   void advance(double duration);
+  /// The beads hold the next step's first half-step (advanceSteps stopped between two steps).
+  bool halfStepAhead() const { return halfStepAhead_; }
 
   double time() const { return diag_.time; }
   /// Sweep-and-prune tiles in use (WorldSettings::broadphaseTiles; 0 before the first build).
@@ -174,7 +191,7 @@ class World {
   std::size_t beadChunks() const { return (particles_.size() + kBeadChunk - 1) / kBeadChunk; }
   void prepare();
   /// Adds to beads begin .. end - 1 their cross pairs' shares of this step's forces, by
-  /// increasing slot: the last terms of their sums. Called from integrateSecondHalf (and once
+  /// increasing slot: the last terms of their sums. Called from finishBeads (and once
   /// by prepare), so that computeForces alone leaves them out.
   void addCrossShares(std::size_t begin, std::size_t end);
   void updateNeighbors();
@@ -183,8 +200,21 @@ class World {
   /// discBead_ from discBeads_ (after a rebuild or a load).
   void markDiscBeads();
   verlet::BeadArrays beadArrays();
+  /// One step; with fuseNext, the next step's first half-step fused into this one's force loop.
+  void stepOnce(bool fuseNext);
   void integrateFirstHalf();
-  void integrateSecondHalf();
+  /// The first half-step of beads [begin, end); returns the larger of maxD2 and their squared
+  /// displacements since the last build (unit: m^2).
+  double firstHalfRange(std::size_t begin, std::size_t end, double maxD2);
+  /// The second half-step, split for computeForces: prepareSecondHalf makes this step's inputs
+  /// (secondHalf_) and sizes the per-bead outputs; finishBeads(begin, end) adds beads' cross
+  /// shares and moves them (verlet::secondHalf), each bead's energy terms into beadKinetic_ ..;
+  /// sumStepEnergies then sums those over the bead chunks in order and retires flagged beads.
+  void prepareSecondHalf();
+  /// (finishBeads, with fuseFirstHalf_: then the next step's first half-step of the beads too,
+  /// their largest displacement into threadMax_[thread].)
+  void finishBeads(std::size_t begin, std::size_t end, int thread);
+  void sumStepEnergies();
   std::size_t wallSlots() const { return kDiscFeatureCount + planes_.size(); }
   /// The wall contact state as the checkpoint holds it: N x wallSlots (a bead's pan features,
   /// then the planes), zero for beads off discBeads_.
@@ -226,9 +256,26 @@ class World {
   struct alignas(64) ThreadScratch {
     PairBatch batch;
     std::vector<int> touchPair, touchRow;  ///< candidate/touching pairs of a chunk, their rows
+    std::vector<int> deferred;  ///< beads whose second half-step waits for the other blocks
   };
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;  ///< (threads)
   std::vector<std::uint8_t> beadStatus_;  ///< (N) 1 = non-finite, 2 = left the pan, this step
+  /// The second half-step's inputs for this step (prepareSecondHalf).
+  struct SecondHalfInputs {
+    verlet::BeadArrays arrays{};
+    verlet::PanBounds pan{};
+    bool hasPan = false;
+    double gravity[3] = {0.0, 0.0, 0.0};  ///< (unit: m/s^2)
+  };
+  SecondHalfInputs secondHalf_;
+  /// Each bead's energy terms after this step (verlet::BeadEnergies), summed by sumStepEnergies.
+  std::vector<double> beadKinetic_;     ///< (N) (unit: J)
+  std::vector<double> beadGravityDot_;  ///< (N) m g.x (unit: J)
+  std::vector<double> beadSpecific_;    ///< (N) kinetic / m (unit: J/kg)
+  /// computeForces also makes the second half-step (set by stepOnce, not by prepare).
+  bool finishInForces_ = false;
+  bool fuseFirstHalf_ = false;  ///< ... and the next step's first half (stepOnce's fuseNext)
+  bool halfStepAhead_ = false;  ///< the beads hold the next step's first half (advanceSteps)
   /// A bead chunk's sums over its beads this step (added over the chunks in order).
   struct ChunkSums {
     double kinetic = 0.0, potential = 0.0;  ///< (unit: J)
