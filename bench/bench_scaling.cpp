@@ -75,12 +75,12 @@ double heapInUseBytes() {
 struct Result {
   double beads, diameter, rpm, firstStep, rate, usPerStep, pairsPerBead, ppPerBead, pwPerBead,
       nsPerContact, stepsPerBuild, msPerBuild, proxiesPerBuild, peakPerBead, residentPerBead,
-      heapPerBead;
+      heapPerBead, forceShare, buildShare;
 };
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
                discsim::BroadphaseKind broadphase, bool froude, discsim::BroadphaseFrame frame,
-               int tiles, std::size_t keepArraysBelow, double skin) {
+               int tiles, std::size_t keepArraysBelow, double skin, int reorderEvery) {
   const double scale = std::cbrt(static_cast<double>(target) / 4306.0);
   const double rpm = froude ? 10.0 / std::sqrt(scale) : 10.0;
   discsim::CaseConfig config;
@@ -97,6 +97,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   c.world.broadphaseTiles = tiles;
   c.world.keepBuildArraysBelow = keepArraysBelow;
   c.world.skin = skin;
+  if (reorderEvery >= 0) c.world.reorderInterval = reorderEvery;
   const long before = currentRssKiB();
   const double heapBefore = heapInUseBytes();
   auto world = discsim::makeDiscWorld(c);
@@ -145,7 +146,9 @@ Result measure(long target, int threads, double settle, double warmup, double se
                      : 0.0,
           1024.0 * static_cast<double>(maxRssKiB() - before) / n,
           1024.0 * static_cast<double>(currentRssKiB() - before) / n,
-          (heapInUseBytes() - heapBefore) / n};
+          (heapInUseBytes() - heapBefore) / n,
+          100.0 * (d.forceSeconds - d0.forceSeconds) / wall,
+          100.0 * (d.broadphaseSeconds - d0.broadphaseSeconds) / wall};
 }
 
 }  // namespace
@@ -200,6 +203,11 @@ int main(int argc, char** argv) {
   app.add_option("--skin", skin, "Verlet skin, m")
       ->check(CLI::Range(1e-5, 1e-2))
       ->capture_default_str();
+  int reorderEvery = -1;
+  app.add_option("--reorder-every", reorderEvery,
+                 "re-sort the bead arrays in space every this many list builds (0 = never; "
+                 "default: the disc cases' WorldSettings::reorderInterval)")
+      ->check(CLI::Range(0, 1000000));
   app.add_option("--settle", settle, "settling time (cap), s")->capture_default_str();
   app.add_option("--warmup", warmup, "spinning before timing, s")->capture_default_str();
   app.add_option("--measure", seconds, "timed simulated time, s")->capture_default_str();
@@ -214,10 +222,10 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::printf("%8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %8s %9s %10s %10s %10s\n", "beads",
-              "D_m", "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead", "pw/bead",
-              "ns/contact", "steps/bld", "ms/bld", "prox/bld", "B/bead", "peakB/bead",
-              "heapB/bead");
+  std::printf("%8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %8s %9s %10s %10s %10s %7s %7s\n",
+              "beads", "D_m", "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead",
+              "pw/bead", "ns/contact", "steps/bld", "ms/bld", "prox/bld", "B/bead", "peakB/bead",
+              "heapB/bead", "force%", "build%");
   std::fflush(stdout);
   // rates[s][round], perContact[s][round], share[s][round] (% of the round's first size's rate)
   std::vector<std::vector<double>> rates(sizes.size()), perContact(sizes.size()),
@@ -231,14 +239,15 @@ int main(int argc, char** argv) {
       const pid_t child = fork();
       if (child == 0) {
         close(fds[0]);
-        const Result r = measure(target, threads, settle, warmup, seconds,
-                                 broadphase == "dbvt" ? discsim::BroadphaseKind::DynamicTree
-                                                      : discsim::BroadphaseKind::SweepAndPrune,
-                                 similarity == "froude",
-                                 frame == "lab"   ? discsim::BroadphaseFrame::Lab
-                                 : frame == "pan" ? discsim::BroadphaseFrame::Pan
-                                                  : discsim::BroadphaseFrame::Auto,
-                                 tiles, static_cast<std::size_t>(keepArraysBelow), skin);
+        const Result r =
+            measure(target, threads, settle, warmup, seconds,
+                    broadphase == "dbvt" ? discsim::BroadphaseKind::DynamicTree
+                                         : discsim::BroadphaseKind::SweepAndPrune,
+                    similarity == "froude",
+                    frame == "lab"   ? discsim::BroadphaseFrame::Lab
+                    : frame == "pan" ? discsim::BroadphaseFrame::Pan
+                                     : discsim::BroadphaseFrame::Auto,
+                    tiles, static_cast<std::size_t>(keepArraysBelow), skin, reorderEvery);
         if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(1);
         _exit(0);
       }
@@ -255,12 +264,12 @@ int main(int argc, char** argv) {
       if (reference == 0.0) reference = r.rate, referenceContact = r.nsPerContact;
       std::printf(
           "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %8.1f %9.1f "
-          "%10.0f %10.0f %10.0f  "
+          "%10.0f %10.0f %10.0f %7.1f %7.1f  "
           "(%.0f %% of the first's rate; %.0f %% of its speed per contact)\n",
           r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep, r.pairsPerBead,
           r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.msPerBuild,
-          r.proxiesPerBuild, r.residentPerBead, r.peakPerBead, r.heapPerBead,
-          100.0 * r.rate / reference,
+          r.proxiesPerBuild, r.residentPerBead, r.peakPerBead, r.heapPerBead, r.forceShare,
+          r.buildShare, 100.0 * r.rate / reference,
           r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
       std::fflush(stdout);
       rates[s].push_back(1e-6 * r.rate);
