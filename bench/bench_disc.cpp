@@ -210,7 +210,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--tiles", tileCounts,
                  "sweep-and-prune tiles (list; 0 = WorldSettings' default); the bp column shows "
-                 "the broadphase and the tiles in use, as sap:2")
+                 "the broadphase, the tiles in use, the frame at the end and the changes of frame "
+                 "so far, as sap:2@pan/1")
       ->delimiter(',')
       ->check(CLI::Range(0, discsim::BulletBroadphase::kMaxTiles))
       ->capture_default_str();
@@ -291,10 +292,10 @@ int main(int argc, char** argv) {
     }
 
   if (probeCores) printCoreProbe("after");
-  std::printf("%6s %6s %7s %8s %3s %10s %8s %9s %9s %8s %6s %6s %6s %9s %9s %10s %8s %18s\n", "FD%",
-              "beads", "skin_mm", "bp", "thr", "Mpsteps/s", "min-max", "us/step", "cpu-us/st",
-              "guard-us", "bp%", "force%", "integ%", "steps/bld", "ms/build", "pairs/bead",
-              "cache/bd", "state hash");
+  std::printf("%6s %6s %7s %14s %3s %10s %8s %9s %9s %8s %6s %6s %6s %9s %9s %10s %8s %18s\n",
+              "FD%", "beads", "skin_mm", "bp", "thr", "Mpsteps/s", "min-max", "us/step",
+              "cpu-us/st", "guard-us", "bp%", "force%", "integ%", "steps/bld", "ms/build",
+              "pairs/bead", "cache/bd", "state hash");
   for (const Variant& v : variants) {
     const discsim::StepDiagnostics& d = v.world->diagnostics();
     const double n = static_cast<double>(v.world->particles().size());
@@ -303,13 +304,16 @@ int main(int argc, char** argv) {
     const double staged = bp + fo + in;
     const double buildsPerRound = static_cast<double>(v.builds) / reps;
     std::printf(
-        "%6.2f %6.0f %7.3f %8s %3d %10.2f %4.1f-%-4.1f %8.1f %9.1f %8.2f %6.1f %6.1f %6.1f %9.1f "
+        "%6.2f %6.0f %7.3f %14s %3d %10.2f %4.1f-%-4.1f %8.1f %9.1f %8.2f %6.1f %6.1f %6.1f %9.1f "
         "%9.3f "
         "%10.2f "
         "%8.2f %18llx\n",
         v.fd, n, v.skin * 1e3,
-        (v.broadphase + ":" + std::to_string(v.world->broadphaseTiles())).c_str(), v.threads,
-        1e-6 * rate, 1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
+        (v.broadphase + ":" + std::to_string(v.world->broadphaseTiles()) + "@" +
+         (v.world->broadphaseFrame().pan ? "pan" : "lab") + "/" +
+         std::to_string(v.world->broadphaseFrame().switches))
+            .c_str(),
+        v.threads, 1e-6 * rate, 1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
         1e-6 * *std::max_element(v.rate.begin(), v.rate.end()), 1e6 * n / rate,
         1e6 * median(v.cpu) / static_cast<double>(stepsPerRound),
         1e6 * median(v.guard) / static_cast<double>(stepsPerRound), 100 * bp / staged,

@@ -18,6 +18,9 @@
 // broadphase update, the list rebuild, the force blocks), over the timed steps. prox/bld: bead
 // proxies put into and taken out of the sweep-and-prune tiles per build (ghosts coming and going
 // across the tiles' bands; 0 with one tile).
+// frame, sw, pan/lab: the frame Bullet found pairs in at the end (WorldSettings::broadphaseFrame;
+// auto picks the one the beads move less in), its changes during the timed steps, and the beads'
+// motion between the last two builds in the pan's frame over that in the lab's.
 // step1_s: the first step, which makes the broadphase and inserts every bead (start-up cost).
 // The pan speed: 10 rpm at every size (--similarity rpm), or scaled from 10 rpm at the study's
 // pan so that the Froude number omega^2 R / g stays that of the study (--similarity froude, the
@@ -28,7 +31,7 @@
 //   bench_scaling [--beads 1000,5000,20000,100000] [--threads 1] [--settle 0.2] [--warmup 0.1]
 //                 [--measure 0.04] [--similarity froude|rpm] [--broadphase sap|dbvt]
 //                 [--tiles 0] [--frame auto|lab|pan] [--skin 2e-3]
-//                 [--rounds 1] [--cpu C]
+//                 [--rounds 1] [--cpu C] [--state-dir DIR]
 //
 // --rounds K runs the sizes K times in turn and ends with each size's median rate and its median
 // share of the first size's rate: the host's speed drifts by 10-40 % over minutes, and a ratio
@@ -43,6 +46,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -72,15 +78,22 @@ double heapInUseBytes() {
   return static_cast<double>(m.uordblks + m.hblkhd);
 }
 
+/// Simulated time run untimed between the warm-up and the timed steps (unit: s).
+constexpr double kUntimedAfterWarmup = 0.01;
+
 struct Result {
   double beads, diameter, rpm, firstStep, rate, usPerStep, pairsPerBead, ppPerBead, pwPerBead,
       nsPerContact, stepsPerBuild, msPerBuild, proxiesPerBuild, peakPerBead, residentPerBead,
       heapPerBead, forceShare, buildShare;
+  // The broadphase frame at the end (BroadphaseFrameChoice): pan (1) or lab (0), the changes of
+  // frame in the timed steps, and the pan frame's motion / the lab's at the last build.
+  double panFrame, frameSwitches, motionRatio;
 };
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
                discsim::BroadphaseKind broadphase, bool froude, discsim::BroadphaseFrame frame,
-               int tiles, std::size_t keepArraysBelow, double skin, int reorderEvery) {
+               int tiles, std::size_t keepArraysBelow, double skin, int reorderEvery,
+               const std::string& stateDir) {
   const double scale = std::cbrt(static_cast<double>(target) / 4306.0);
   const double rpm = froude ? 10.0 / std::sqrt(scale) : 10.0;
   discsim::CaseConfig config;
@@ -107,11 +120,36 @@ Result measure(long target, int threads, double settle, double warmup, double se
   world->step();
   const double firstStep =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
-  discsim::settleBed(*world, c);
-  world->disc()->setAngularSpeed(c.spinSpeed);
-  world->advance(warmup);
+  // The state after the warm-up, kept in --state-dir under a name that holds what it depends on
+  // (the frame, tiles, threads and kept arrays do not change the trajectory).
+  char name[160];
+  std::snprintf(name, sizeof name, "/scaling-%ld-%s-settle%g-warmup%g-skin%g-reorder%d.state",
+                target, froude ? "froude" : "rpm", settle, warmup, skin, c.world.reorderInterval);
+  const std::string statePath = stateDir.empty() ? std::string() : stateDir + name;
+  std::ifstream cached;
+  if (!statePath.empty()) cached.open(statePath, std::ios::binary);
+  if (cached) {
+    world->loadState(cached);
+  } else {
+    discsim::settleBed(*world, c);
+    world->disc()->setAngularSpeed(c.spinSpeed);
+    world->advance(warmup);
+    if (!statePath.empty()) {
+      const std::string part = statePath + ".part";  // renamed when complete
+      {
+        std::ofstream out(part, std::ios::binary | std::ios::trunc);
+        world->saveState(out);
+        if (!out) throw std::runtime_error("cannot write " + part);
+      }
+      std::filesystem::rename(part, statePath);
+    }
+  }
+  // Untimed steps after the warm-up, loaded or not: a loaded world makes its broadphase at the
+  // first build and picks its frame over the next few.
+  world->advance(kUntimedAfterWarmup);
   const discsim::StepDiagnostics d0 = world->diagnostics();
   const discsim::BroadphaseStats b0 = world->broadphaseStats();
+  const long switches0 = world->broadphaseFrame().switches;
   const long steps = std::max(1L, std::lround(seconds / c.world.timeStep));
   const auto t0 = std::chrono::steady_clock::now();
   double pp = 0.0, pw = 0.0;  // contacts summed over the timed steps
@@ -148,7 +186,12 @@ Result measure(long target, int threads, double settle, double warmup, double se
           1024.0 * static_cast<double>(currentRssKiB() - before) / n,
           (heapInUseBytes() - heapBefore) / n,
           100.0 * (d.forceSeconds - d0.forceSeconds) / wall,
-          100.0 * (d.broadphaseSeconds - d0.broadphaseSeconds) / wall};
+          100.0 * (d.broadphaseSeconds - d0.broadphaseSeconds) / wall,
+          world->broadphaseFrame().pan ? 1.0 : 0.0,
+          static_cast<double>(world->broadphaseFrame().switches - switches0),
+          world->broadphaseFrame().labMotion > 0.0
+              ? world->broadphaseFrame().panMotion / world->broadphaseFrame().labMotion
+              : 0.0};
 }
 
 }  // namespace
@@ -175,7 +218,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"froude", "rpm"}))
       ->capture_default_str();
   app.add_option("--frame", frame,
-                 "frame Bullet finds pairs in: auto (the pan's from 10 000 beads on), lab, pan")
+                 "frame Bullet finds pairs in: auto (the one the beads move less in, changed when "
+                 "the other "
+                 "has been better for 3 builds), lab, pan")
       ->check(CLI::IsMember({"auto", "lab", "pan"}))
       ->capture_default_str();
   app.add_option("--threads", threads, "worker threads")
@@ -208,6 +253,12 @@ int main(int argc, char** argv) {
                  "re-sort the bead arrays in space every this many list builds (0 = never; "
                  "default: the disc cases' WorldSettings::reorderInterval)")
       ->check(CLI::Range(0, 1000000));
+  std::string stateDir;
+  app.add_option("--state-dir", stateDir,
+                 "keep each size's state after the warm-up in this folder and start from it when "
+                 "it is there (a developed flow at 100 000 beads takes 15-20 minutes to reach); "
+                 "timing starts 0.01 s after the warm-up either way")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--settle", settle, "settling time (cap), s")->capture_default_str();
   app.add_option("--warmup", warmup, "spinning before timing, s")->capture_default_str();
   app.add_option("--measure", seconds, "timed simulated time, s")->capture_default_str();
@@ -222,10 +273,12 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::printf("%8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %8s %9s %10s %10s %10s %7s %7s\n",
-              "beads", "D_m", "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead",
-              "pw/bead", "ns/contact", "steps/bld", "ms/bld", "prox/bld", "B/bead", "peakB/bead",
-              "heapB/bead", "force%", "build%");
+  std::printf(
+      "%8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %8s %9s %10s %10s %10s %7s %7s %5s %3s "
+      "%7s\n",
+      "beads", "D_m", "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead", "pw/bead",
+      "ns/contact", "steps/bld", "ms/bld", "prox/bld", "B/bead", "peakB/bead", "heapB/bead",
+      "force%", "build%", "frame", "sw", "pan/lab");
   std::fflush(stdout);
   // rates[s][round], perContact[s][round], share[s][round] (% of the round's first size's rate)
   std::vector<std::vector<double>> rates(sizes.size()), perContact(sizes.size()),
@@ -239,15 +292,21 @@ int main(int argc, char** argv) {
       const pid_t child = fork();
       if (child == 0) {
         close(fds[0]);
-        const Result r =
-            measure(target, threads, settle, warmup, seconds,
-                    broadphase == "dbvt" ? discsim::BroadphaseKind::DynamicTree
-                                         : discsim::BroadphaseKind::SweepAndPrune,
-                    similarity == "froude",
-                    frame == "lab"   ? discsim::BroadphaseFrame::Lab
-                    : frame == "pan" ? discsim::BroadphaseFrame::Pan
-                                     : discsim::BroadphaseFrame::Auto,
-                    tiles, static_cast<std::size_t>(keepArraysBelow), skin, reorderEvery);
+        Result r{};
+        try {
+          r = measure(target, threads, settle, warmup, seconds,
+                      broadphase == "dbvt" ? discsim::BroadphaseKind::DynamicTree
+                                           : discsim::BroadphaseKind::SweepAndPrune,
+                      similarity == "froude",
+                      frame == "lab"   ? discsim::BroadphaseFrame::Lab
+                      : frame == "pan" ? discsim::BroadphaseFrame::Pan
+                                       : discsim::BroadphaseFrame::Auto,
+                      tiles, static_cast<std::size_t>(keepArraysBelow), skin, reorderEvery,
+                      stateDir);
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "bench_scaling: %ld beads: %s\n", target, e.what());
+          _exit(1);
+        }
         if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(1);
         _exit(0);
       }
@@ -264,12 +323,13 @@ int main(int argc, char** argv) {
       if (reference == 0.0) reference = r.rate, referenceContact = r.nsPerContact;
       std::printf(
           "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %8.1f %9.1f "
-          "%10.0f %10.0f %10.0f %7.1f %7.1f  "
+          "%10.0f %10.0f %10.0f %7.1f %7.1f %5s %3.0f %7.2f  "
           "(%.0f %% of the first's rate; %.0f %% of its speed per contact)\n",
           r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep, r.pairsPerBead,
           r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.msPerBuild,
           r.proxiesPerBuild, r.residentPerBead, r.peakPerBead, r.heapPerBead, r.forceShare,
-          r.buildShare, 100.0 * r.rate / reference,
+          r.buildShare, r.panFrame > 0.0 ? "pan" : "lab", r.frameSwitches, r.motionRatio,
+          100.0 * r.rate / reference,
           r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
       std::fflush(stdout);
       rates[s].push_back(1e-6 * r.rate);

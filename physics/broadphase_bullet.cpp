@@ -681,6 +681,8 @@ void BulletBroadphase::setFrame(const Eigen::Matrix3d& rotation, const Eigen::Ve
   m.placeDisc();
 }
 
+void BulletBroadphase::remakeTiles() { impl_->recut = true; }
+
 void BulletBroadphase::setTiles(int tiles) {
   if (tiles < 0 || tiles > kMaxTiles)
     throw std::invalid_argument("broadphase tiles must be in [0, " + std::to_string(kMaxTiles) +

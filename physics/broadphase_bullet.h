@@ -87,6 +87,9 @@ class BulletBroadphase {
   /// so any rigid frame finds the same pairs; in the pan's own frame the beads riding with the
   /// pan barely move between builds, so the sweep and prune has few edges to swap.
   void setFrame(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& origin);
+  /// The tiles are made again at the next update, all their beads inserted at once (after a
+  /// change of frame, which moves every box).
+  void remakeTiles();
 
   /// Sets each bead's AABB to centre +- (radius + margin) (margin in m), refreshes Bullet's pair
   /// cache and returns the bead-bead pairs (i < j) that pass `test`, and the beads paired with

@@ -393,6 +393,8 @@ void World::loadState(std::istream& in) {
   prepared_ = true;
   halfStepAhead_ = false;
   neighborsStale_ = listValid == 0;
+  panFrameAtBuildKnown_ = false;  // the frame is chosen afresh (it does not change the results)
+  frameVotes_ = 0;
 }
 
 TimeStepCheck World::timeStepCheck() const {
@@ -498,6 +500,51 @@ void World::carryPanState(const std::vector<std::size_t>& from) {
   panTouching_.swap(panTouching);
 }
 
+Eigen::Matrix3d World::panFrameAxes() const {
+  // A frame turning with the pan about its axis, with the lab's axes at spin angle 0.
+  const Eigen::Matrix3d tilt =
+      disc_->bodyRotation() *
+      Eigen::AngleAxisd(-disc_->spinAngle(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return disc_->bodyRotation() * tilt.transpose();
+}
+
+bool World::choosePanFrame() {
+  if (!disc_) return false;
+  const bool automatic = settings_.broadphaseFrame == BroadphaseFrame::Auto;
+  if (!automatic) frame_.pan = settings_.broadphaseFrame == BroadphaseFrame::Pan;
+  const ParticleStore& p = particles_;
+  const Eigen::Matrix3d axes = panFrameAxes();
+  if (panFrameAtBuildKnown_ && positionAtBuild_.size() == p.size()) {
+    // A bead riding with the pan from x0 would be at o + turn (x0 - o) now.
+    const Eigen::Matrix3d turn = axes * panFrameAtBuild_.transpose();
+    const Eigen::Vector3d& o = disc_->spec().origin;
+    double lab = 0.0, pan = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.lost[i] || !p.position[i].allFinite()) continue;
+      const Eigen::Vector3d& x = p.position[i];
+      const Eigen::Vector3d& x0 = positionAtBuild_[i];
+      lab += (x - x0).norm();
+      pan += ((x - o) - turn * (x0 - o)).norm();
+    }
+    frame_.labMotion = lab;
+    frame_.panMotion = pan;
+    const double current = frame_.pan ? pan : lab, other = frame_.pan ? lab : pan;
+    frameVotes_ = automatic && other < kFrameSwitchRatio * current ? frameVotes_ + 1 : 0;
+    if (frameVotes_ >= kFrameSwitchBuilds) {
+      frame_.pan = !frame_.pan;
+      frameVotes_ = 0;
+      ++frame_.switches;
+      if (!frame_.pan) broadphase_->setFrame(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero());
+      // Every box jumps with the frame: the tiles are made again, their beads inserted at once,
+      // rather than swept across the whole bed edge by edge.
+      broadphase_->remakeTiles();
+    }
+  }
+  panFrameAtBuild_ = axes;
+  panFrameAtBuildKnown_ = true;
+  return frame_.pan;
+}
+
 void World::updateNeighbors() {
   const auto t0 = Clock::now();
   std::size_t active = 0;
@@ -505,21 +552,13 @@ void World::updateNeighbors() {
   // Small beds keep the last build's arrays for this one (WorldSettings::keepBuildArraysBelow).
   const bool keepArrays = active < settings_.keepBuildArraysBelow;
   neighbors_.keepScratch = keepArrays;
+  const bool panFrame = choosePanFrame();  // before the re-sort: it reads positionAtBuild_
   // Re-sort the beads in space every reorderInterval builds (at the first build too), so that
   // the force blocks stay compact and partners stay close in memory as the bed mixes.
   if (settings_.reorderInterval > 0 && diag_.listBuilds % settings_.reorderInterval == 0) reorder();
   const ParticleStore& p = particles_;
   const double halfSkin = 0.5 * settings_.skin;
-  const bool panFrame =
-      settings_.broadphaseFrame == BroadphaseFrame::Pan ||
-      (settings_.broadphaseFrame == BroadphaseFrame::Auto && p.size() >= kPanFrameBeads);
-  if (disc_ && panFrame) {
-    // A frame turning with the pan about its axis, with the lab's axes at spin angle 0.
-    const Eigen::Matrix3d tilt =
-        disc_->bodyRotation() *
-        Eigen::AngleAxisd(-disc_->spinAngle(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    broadphase_->setFrame(disc_->bodyRotation() * tilt.transpose(), disc_->spec().origin);
-  }
+  if (panFrame) broadphase_->setFrame(panFrameAxes(), disc_->spec().origin);
   // Bullet's box overlaps, kept only where the beads are closer than r_i + r_j + skin (the
   // spheres of radius r + skin/2 overlap): about half of them.
   std::vector<int> oldDiscBeads;  // with the pan's contact state, carried to the new list below

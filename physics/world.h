@@ -39,8 +39,21 @@ namespace discsim {
 class ThreadPool;
 
 enum class BroadphaseFrame { Auto, Lab, Pan };
-/// From this many beads on, BroadphaseFrame::Auto finds pairs in the pan's frame.
-inline constexpr std::size_t kPanFrameBeads = 10000;
+/// BroadphaseFrame::Auto changes frame when the beads have moved, in the other frame, less than
+/// this share of their motion in the frame in use, over each of kFrameSwitchBuilds intervals
+/// between list builds in a row.
+inline constexpr double kFrameSwitchRatio = 0.8;
+inline constexpr int kFrameSwitchBuilds = 3;
+
+/// The frame Bullet finds pairs in, and the motions BroadphaseFrame::Auto picks it on (measured
+/// whatever the setting).
+struct BroadphaseFrameChoice {
+  bool pan = false;      ///< Bullet finds pairs in the pan's turning frame (else the lab's)
+  long switches = 0;     ///< frame changes so far
+  double labMotion = 0;  ///< the beads' summed displacement between the last two builds, in
+                         ///< the lab frame (unit: m)
+  double panMotion = 0;  ///< and in the pan's frame (unit: m)
+};
 
 struct WorldSettings {
   double timeStep = 4.0e-5;                  ///< dt (unit: s)
@@ -51,10 +64,11 @@ struct WorldSettings {
   BroadphaseKind broadphase = BroadphaseKind::SweepAndPrune;
   /// The frame Bullet finds pairs in. The pairs, and so the results, are the same in any frame;
   /// the cost is not. In the pan's turning frame the beads riding with the pan barely move
-  /// between builds, so the sweep and prune swaps few edges; the beads cascading down move
-  /// faster there than in the lab. Measured (bench_disc, bench_scaling, developed flow): the lab
-  /// frame is 2-6 % faster at FD 5 % (4 306 beads), the pan frame 7 % faster at 20 000 beads.
-  /// Auto takes the pan frame from kPanFrameBeads beads on.
+  /// between builds, so the sweep and prune swaps few edges and few beads cross the tiles; a
+  /// bed that cascades keeps its place in the lab while the pan turns under it. Auto starts in
+  /// the lab frame and, at each build, sums the beads' displacements since the last one in both
+  /// frames; it changes frame when the other's sum has been below kFrameSwitchRatio of the
+  /// current one's for kFrameSwitchBuilds builds in a row (the tiles are then made again).
   BroadphaseFrame broadphaseFrame = BroadphaseFrame::Auto;
   /// Sweep-and-prune tiles, updated in parallel (broadphase_bullet.h); 0 = the larger of the
   /// thread count and one per BulletBroadphase::kBeadsPerTile beads. The pairs, and so the
@@ -136,6 +150,8 @@ class World {
   int broadphaseTiles() const;
   /// Bullet's counts so far: pair-cache refreshes, proxies put into and taken out of the tiles.
   const BroadphaseStats& broadphaseStats() const;
+  /// The frame Bullet finds pairs in now (WorldSettings::broadphaseFrame), and Auto's measures.
+  const BroadphaseFrameChoice& broadphaseFrame() const { return frame_; }
   const StepDiagnostics& diagnostics() const { return diag_; }
   const NeighborList& neighbors() const { return neighbors_; }
   /// Forces the neighbour list to be rebuilt now (e.g. after moving beads by hand).
@@ -288,6 +304,15 @@ class World {
   std::vector<double> threadMax_;       ///< (threads) partial maxima
   std::vector<std::uint8_t> discBead_;  ///< (N) 1 = Bullet pairs the bead with the pan
   double maxDisplacement2_ = 0.0;
+  /// Picks the frame for this build (WorldSettings::broadphaseFrame), before the beads are
+  /// re-sorted: it compares their positions with positionAtBuild_.
+  bool choosePanFrame();
+  /// The pan's turning frame now: its axes (columns, in the lab frame), the lab's at spin 0.
+  Eigen::Matrix3d panFrameAxes() const;
+  BroadphaseFrameChoice frame_;
+  Eigen::Matrix3d panFrameAtBuild_ = Eigen::Matrix3d::Identity();  ///< at the last build
+  bool panFrameAtBuildKnown_ = false;  ///< false until a build, and after a load
+  int frameVotes_ = 0;                 ///< builds in a row the other frame was the better
   bool prepared_ = false;
   bool neighborsStale_ = true;
   void (World::*computeForcesFn_)() = nullptr;

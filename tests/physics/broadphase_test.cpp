@@ -367,26 +367,114 @@ TEST(Broadphase, GhostsComingAndGoingInBatchesKeepThePairsExact) {
 // r_i + r_j + skin overlap whatever the axes, and the exact filter keeps the same pairs. So a run
 // whose pairs are found in the pan's turning frame follows the lab-frame run bit for bit, while
 // Bullet's cache (box overlaps, frame-dependent) holds other pairs.
+// Auto starts in the lab frame and, here, changes to the pan's once the bed rides with the pan:
+// it follows the same trajectory too, across the change (the tiles made again).
 TEST(Broadphase, PairsFoundInThePanFrameGiveTheLabFrameTrajectory) {
-  auto run = [](bool panFrame) {
+  struct Run {
+    std::uint64_t hash;
+    StepDiagnostics diag;
+    BroadphaseFrameChoice frame;
+  };
+  auto run = [](BroadphaseFrame frame) {
     DiscCase c;
     c.fillFraction = 0.012;  // ~1 000 beads
     c.disc.inclination = 0.9;
-    c.world.broadphaseFrame = panFrame ? BroadphaseFrame::Pan : BroadphaseFrame::Lab;
+    c.world.broadphaseFrame = frame;
     auto world = makeDiscWorld(c);
     world->advance(0.05);
     world->disc()->setAngularSpeed(4.0);
     world->advance(0.1);
-    return std::make_pair(stateHash(world->particles()), world->diagnostics());
+    return Run{stateHash(world->particles()), world->diagnostics(), world->broadphaseFrame()};
   };
-  const auto [panHash, pan] = run(true);
-  const auto [labHash, lab] = run(false);
-  EXPECT_GT(lab.contactsPP, 500);
-  EXPECT_GT(lab.listBuilds, 5);
-  EXPECT_EQ(panHash, labHash);
-  EXPECT_EQ(pan.listBuilds, lab.listBuilds);
-  EXPECT_EQ(pan.candidatePairsPerBead, lab.candidatePairsPerBead);
-  EXPECT_NE(pan.cachePairsPerBead, lab.cachePairsPerBead);
+  const Run pan = run(BroadphaseFrame::Pan);
+  const Run lab = run(BroadphaseFrame::Lab);
+  const Run automatic = run(BroadphaseFrame::Auto);
+  EXPECT_GT(lab.diag.contactsPP, 500);
+  EXPECT_GT(lab.diag.listBuilds, 5);
+  EXPECT_EQ(pan.hash, lab.hash);
+  EXPECT_EQ(pan.diag.listBuilds, lab.diag.listBuilds);
+  EXPECT_EQ(pan.diag.candidatePairsPerBead, lab.diag.candidatePairsPerBead);
+  EXPECT_NE(pan.diag.cachePairsPerBead, lab.diag.cachePairsPerBead);
+  EXPECT_TRUE(pan.frame.pan);
+  EXPECT_FALSE(lab.frame.pan);
+  EXPECT_EQ(pan.frame.switches + lab.frame.switches, 0);
+
+  EXPECT_TRUE(automatic.frame.pan);
+  EXPECT_EQ(automatic.frame.switches, 1);
+  EXPECT_LT(automatic.frame.panMotion, kFrameSwitchRatio * automatic.frame.labMotion);
+  EXPECT_EQ(automatic.hash, lab.hash);
+  EXPECT_EQ(automatic.diag.listBuilds, lab.diag.listBuilds);
+  EXPECT_EQ(automatic.diag.candidatePairsPerBead, lab.diag.candidatePairsPerBead);
+}
+
+// Auto's choice follows the beads: free beads in zero gravity, far apart, either flying along
+// one line in the lab (they move less in the lab frame) or set turning with the pan (less in
+// its frame). Only the second changes frame, after kFrameSwitchBuilds builds; when the beads
+// then fly along a line again, it changes back to the lab frame.
+TEST(Broadphase, AutoFrameIsTheOneTheBeadsMoveLessIn) {
+  const MaterialSet ms = studyMeasuredSet();
+  WorldSettings s;
+  s.gravity.setZero();
+  DiscSpec spec;
+  spec.angularSpeed = 4.0;  // rad/s
+  auto makeWorld = [&](bool withThePan) {
+    auto w = std::make_unique<World>(ms, s);
+    w->setDisc(spec);
+    const Eigen::Vector3d axis = w->disc()->axis();
+    const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+    for (int a = -6; a <= 6; ++a)
+      for (int b = -6; b <= 6; ++b)
+        for (int k = 0; k < 3; ++k) {
+          if (std::hypot(a, b) * 0.02 > 0.13) continue;
+          const Eigen::Vector3d x = spec.origin + 0.02 * (a * e1 + b * e2) + 0.03 * (k + 1) * axis;
+          const std::size_t i = w->particles().add(x, kBeadRadius, ms.particle.density);
+          w->particles().velocity[i] =
+              withThePan ? Eigen::Vector3d(spec.angularSpeed * axis.cross(x - spec.origin))
+                         : Eigen::Vector3d(0.3 * e1);
+        }
+    return w;
+  };
+  // Steps until the frame has changed `switches` times in all (or 2 000 steps); returns the
+  // builds made meanwhile, or -1 if it did not change.
+  auto stepUntil = [](World& w, long switches) {
+    const long builds0 = w.diagnostics().listBuilds;
+    for (int step = 0; step < 2000; ++step) {
+      w.step();
+      EXPECT_EQ(w.diagnostics().contactsPP, 0);  // free beads
+      if (w.broadphaseFrame().switches == switches) return w.diagnostics().listBuilds - builds0;
+    }
+    EXPECT_GT(w.diagnostics().listBuilds - builds0, 8);
+    return -1L;
+  };
+
+  auto line = makeWorld(false);
+  EXPECT_EQ(stepUntil(*line, 1), -1);
+  EXPECT_FALSE(line->broadphaseFrame().pan);
+  EXPECT_GT(line->broadphaseFrame().panMotion, line->broadphaseFrame().labMotion);
+
+  auto turning = makeWorld(true);
+  const long beads = static_cast<long>(turning->particles().size());
+  // The first build has no earlier one to compare with; each of the next ones votes.
+  long addedBefore = 0;
+  const long builds0 = turning->diagnostics().listBuilds;
+  for (int step = 0; step < 2000 && turning->broadphaseFrame().switches == 0; ++step) {
+    addedBefore = turning->broadphaseStats().proxiesAdded;
+    turning->step();
+  }
+  EXPECT_EQ(turning->diagnostics().listBuilds - builds0, kFrameSwitchBuilds + 1);
+  // The change of frame made the broadphase again: every bead went in at once.
+  EXPECT_EQ(turning->broadphaseStats().proxiesAdded - addedBefore, beads);
+  const BroadphaseFrameChoice atSwitch = turning->broadphaseFrame();
+  EXPECT_TRUE(atSwitch.pan);
+  EXPECT_LT(atSwitch.panMotion, 0.1 * atSwitch.labMotion);  // flying off the circle, slowly
+  const Eigen::Vector3d along = 0.3 * turning->disc()->axis().unitOrthogonal();
+  for (auto& v : turning->particles().velocity) v = along;
+  turning->invalidateNeighbors();
+  const long back = stepUntil(*turning, 2);
+  EXPECT_GE(back, kFrameSwitchBuilds);
+  EXPECT_LE(back, kFrameSwitchBuilds + 1);
+  EXPECT_FALSE(turning->broadphaseFrame().pan);
+  EXPECT_LT(turning->broadphaseFrame().labMotion, turning->broadphaseFrame().panMotion);
 }
 
 // The World's Verlet list: after the first step it holds every pair closer than r_i + r_j + skin
