@@ -121,10 +121,11 @@ Result measure(long target, int threads, double settle, double warmup, double se
   const double firstStep =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
   // The state after the warm-up, kept in --state-dir under a name that holds what it depends on
-  // (the frame, tiles, threads and kept arrays do not change the trajectory).
+  // (the frame, tiles, threads and kept arrays do not change the trajectory; the skin changes
+  // only its last bits, so runs with other skins start from the same state).
   char name[160];
-  std::snprintf(name, sizeof name, "/scaling-%ld-%s-settle%g-warmup%g-skin%g-reorder%d.state",
-                target, froude ? "froude" : "rpm", settle, warmup, skin, c.world.reorderInterval);
+  std::snprintf(name, sizeof name, "/scaling-%ld-%s-settle%g-warmup%g-reorder%d.state", target,
+                froude ? "froude" : "rpm", settle, warmup, c.world.reorderInterval);
   const std::string statePath = stateDir.empty() ? std::string() : stateDir + name;
   std::ifstream cached;
   if (!statePath.empty()) cached.open(statePath, std::ios::binary);
@@ -144,8 +145,10 @@ Result measure(long target, int threads, double settle, double warmup, double se
       std::filesystem::rename(part, statePath);
     }
   }
-  // Untimed steps after the warm-up, loaded or not: a loaded world makes its broadphase at the
-  // first build and picks its frame over the next few.
+  // Untimed steps after the warm-up, loaded or not: the list is built again at the first (the
+  // state may come from a run with another skin), a loaded world makes its broadphase there and
+  // picks its frame over the next few builds.
+  world->invalidateNeighbors();
   world->advance(kUntimedAfterWarmup);
   const discsim::StepDiagnostics d0 = world->diagnostics();
   const discsim::BroadphaseStats b0 = world->broadphaseStats();

@@ -395,6 +395,9 @@ void World::loadState(std::istream& in) {
   neighborsStale_ = listValid == 0;
   panFrameAtBuildKnown_ = false;  // the frame is chosen afresh (it does not change the results)
   frameVotes_ = 0;
+  // A world that had stepped holds Bullet's boxes where its beads were: every one of them jumps
+  // to the loaded state, so the tiles are made again, their beads inserted at once.
+  broadphase_->remakeTiles();
 }
 
 TimeStepCheck World::timeStepCheck() const {
