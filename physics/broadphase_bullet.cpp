@@ -278,6 +278,10 @@ struct Tile {
   // output freed between builds (releaseOutput) is mapped once, not grown by doubling.
   std::size_t lastPairs = 0, lastDiscBeads = 0;
   std::size_t added = 0, removed = 0;  ///< proxies added and removed by this update
+  /// This update's beads in play that may lie within reach of the region (a superset: the
+  /// exact test is made here), by increasing bead: one pass over the beads finds them for all
+  /// tiles, so that no tile scans the whole bed.
+  std::vector<std::uint32_t> near;
 
   /// Removes the proxies and their pairs: the sweep and prune all at once (removeBulk).
   void removeProxies(const std::vector<btBroadphaseProxy*>& proxies, btDispatcher& dispatcher) {
@@ -322,7 +326,10 @@ struct BulletBroadphase::Impl {
   std::vector<std::unique_ptr<Tile>> tiles;
   std::unique_ptr<btCollisionWorld> world;  ///< holds the pan (kinematic body) in tile 0
   btVector3 boundsMin{0, 0, 0}, boundsMax{0, 0, 0};
-  int cutAxis[2] = {0, 1};      ///< the axes the tiles are cut along (Bullet frame)
+  int cutAxis[2] = {0, 1};  ///< the axes the tiles are cut along (Bullet frame)
+  /// The grid's cuts on each cut axis (increasing): tile a * (cuts[1].size() + 1) + b spans
+  /// [cuts[0][a - 1], cuts[0][a]) x [cuts[1][b - 1], cuts[1][b]), unbounded at the ends.
+  std::vector<double> cuts[2];
   double imbalanceAtCut = 0.0;  ///< busiest tile's home beads over the mean (0: not yet known)
   bool recut = false;           ///< re-make the tiles at the next update
   // Per bead, this update (Bullet frame and units): centre, home tile (-1: out of play).
@@ -459,8 +466,10 @@ struct BulletBroadphase::Impl {
       if (skew < best) best = skew, parts0 = p0, parts1 = p1;
     }
     const double minWidth = keep;  // no tile narrower than a ghost band
-    const std::vector<double> cuts0 = quantileCuts(cutAxis[0], parts0, minWidth);
-    const std::vector<double> cuts1 = quantileCuts(cutAxis[1], parts1, minWidth);
+    cuts[0] = quantileCuts(cutAxis[0], parts0, minWidth);
+    cuts[1] = quantileCuts(cutAxis[1], parts1, minWidth);
+    const std::vector<double>& cuts0 = cuts[0];
+    const std::vector<double>& cuts1 = cuts[1];
     const std::size_t n0 = cuts0.size() + 1, n1 = cuts1.size() + 1;
     if (disc) discShape->getAabb(disc->getWorldTransform(), discMin, discMax);
     for (std::size_t a = 0; a < n0; ++a)
@@ -504,18 +513,46 @@ struct BulletBroadphase::Impl {
     imbalanceAtCut = 0.0;  // set from the first update's home counts
   }
 
-  /// The tile whose region holds point c.
+  /// The tile whose region holds point c (lo <= x < hi on both cut axes).
   int homeOf(const btVector3& c) const {
-    for (std::size_t k = 0; k < tiles.size(); ++k) {
-      const Tile& t = *tiles[k];
-      bool inside = true;
-      for (int a = 0; a < 2 && inside; ++a) {
-        const double x = c[cutAxis[a]];
-        inside = x >= t.lo[a] && x < t.hi[a];
-      }
-      if (inside) return static_cast<int>(k);
+    const std::size_t a = static_cast<std::size_t>(
+        std::upper_bound(cuts[0].begin(), cuts[0].end(), c[cutAxis[0]]) - cuts[0].begin());
+    const std::size_t b = static_cast<std::size_t>(
+        std::upper_bound(cuts[1].begin(), cuts[1].end(), c[cutAxis[1]]) - cuts[1].begin());
+    return static_cast<int>(a * (cuts[1].size() + 1) + b);
+  }
+
+  /// Each bead's home, and each tile's near list and home count: the tiles whose regions come
+  /// within `reach` of the bead (at most two along each cut axis), found by bisection on the
+  /// cuts, with a margin for rounding (updateTile makes the exact test).
+  void assignBeads(double reach) {
+    const std::size_t n = centre.size();
+    const double wide = reach * (1.0 + 1e-6) + 1e-6;
+    for (auto& t : tiles) {
+      t->near.clear();
+      t->homes = 0;
     }
-    return 0;  // not reached: the regions tile the plane
+    home.assign(n, -1);
+    const std::size_t stride = cuts[1].size() + 1;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (outOfPlay[i]) continue;
+      const int own = homeOf(centre[i]);
+      home[i] = own;
+      ++tiles[static_cast<std::size_t>(own)]->homes;
+      std::size_t first[2], last[2];  // tile ranges within reach, on each cut axis
+      for (int a = 0; a < 2; ++a) {
+        const double x = centre[i][cutAxis[a]];
+        // Tile r spans [cuts[r - 1], cuts[r]): within reach if cuts[r] >= x - reach and
+        // cuts[r - 1] <= x + reach.
+        first[a] = static_cast<std::size_t>(
+            std::lower_bound(cuts[a].begin(), cuts[a].end(), x - wide) - cuts[a].begin());
+        last[a] = static_cast<std::size_t>(
+            std::upper_bound(cuts[a].begin(), cuts[a].end(), x + wide) - cuts[a].begin());
+      }
+      for (std::size_t a = first[0]; a <= last[0]; ++a)
+        for (std::size_t b = first[1]; b <= last[1]; ++b)
+          tiles[a * stride + b]->near.push_back(static_cast<std::uint32_t>(i));
+    }
   }
 
   /// Brings tile k's proxies to this update's beads and reads out the pairs it owns.
@@ -529,20 +566,23 @@ struct BulletBroadphase::Impl {
     std::vector<std::uint32_t> freshBead;
     std::vector<btBroadphaseProxy*> gone;  // removed together, after the pass
     std::size_t beyond = 0;                // members now past the keep distance
-    t.homes = 0;
-    // One pass over the beads and, in step, the member list (both by increasing bead): members
-    // retired or beyond the keep distance leave, the others get their boxes, beads within reach
-    // that are not members yet are collected. Kept members are compacted in place.
-    std::size_t read = 0, write = 0;
-    const std::size_t held = t.members.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const bool member = read < held && t.members[read].bead == i;
-      btBroadphaseProxy* proxy = member ? t.members[read++].proxy : nullptr;
-      if (outOfPlay[i]) {  // a retired bead leaves the broadphase for good
+    // One pass over the member list and, in step, the beads near the region (both by increasing
+    // bead): members retired or beyond the keep distance leave, the others get their boxes,
+    // beads within reach that are not members yet are collected. Kept members are compacted in
+    // place.
+    constexpr std::size_t kNone = ~std::size_t{0};
+    std::size_t read = 0, write = 0, next = 0;
+    const std::size_t held = t.members.size(), nearby = t.near.size();
+    while (read < held || next < nearby) {
+      const std::size_t m = read < held ? t.members[read].bead : kNone;
+      const std::size_t c = next < nearby ? t.near[next] : kNone;
+      const std::size_t i = std::min(m, c);
+      next += c == i ? 1 : 0;
+      btBroadphaseProxy* proxy = m == i ? t.members[read++].proxy : nullptr;
+      if (i >= n || outOfPlay[i]) {  // a retired bead (or one past the bead count) leaves
         if (proxy) gone.push_back(proxy);
         continue;
       }
-      t.homes += home[i] == static_cast<int>(k) ? 1 : 0;
       const double d = t.gap(centre[i], cutAxis);
       const double half = (radius[i] + margin) * scale;
       const btVector3 extent(half, half, half);
@@ -555,8 +595,6 @@ struct BulletBroadphase::Impl {
         freshBead.push_back(static_cast<std::uint32_t>(i));
       }
     }
-    for (; read < held; ++read)  // members past the last bead (the bead count fell)
-      gone.push_back(t.members[read].proxy);
     t.members.resize(write);
     // Ghosts past the keep distance leave together, once enough of them have gathered: a removal
     // costs a pass over the tile's edges and pairs however many go (removeBulk), and a ghost kept
@@ -702,6 +740,7 @@ void BulletBroadphase::releaseOutput() {
   for (auto& tile : m.tiles) {
     releaseMemory(tile->pairs);
     releaseMemory(tile->discBeads);
+    releaseMemory(tile->near);
   }
   releaseMemory(m.centre);
   releaseMemory(m.home);
@@ -714,7 +753,8 @@ std::size_t BulletBroadphase::outputBytes() const {
                       m.outOfPlay.capacity();
   for (const auto& tile : m.tiles)
     bytes += tile->pairs.capacity() * sizeof(std::pair<int, int>) +
-             tile->discBeads.capacity() * sizeof(int);
+             tile->discBeads.capacity() * sizeof(int) +
+             tile->near.capacity() * sizeof(std::uint32_t);
   return bytes;
 }
 
@@ -802,9 +842,7 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
     m.makeWorld(mn, mx, reach, keep);
 
   for (int attempt = 0;; ++attempt) {
-    m.home.assign(n, -1);
-    for (std::size_t i = 0; i < n; ++i)
-      if (!out[i]) m.home[i] = m.homeOf(m.centre[i]);
+    m.assignBeads(reach);
     auto job = [&](int k) {
       m.updateTile(static_cast<std::size_t>(k), radius, margin, reach, keep, test, position);
     };
