@@ -129,7 +129,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   const std::string statePath = stateDir.empty() ? std::string() : stateDir + name;
   std::ifstream cached;
   if (!statePath.empty()) cached.open(statePath, std::ios::binary);
-  if (cached) {
+  if (cached.is_open()) {
     world->loadState(cached);
   } else {
     discsim::settleBed(*world, c);
