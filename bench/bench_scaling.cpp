@@ -130,7 +130,11 @@ Result measure(long target, int threads, double settle, double warmup, double se
   std::ifstream cached;
   if (!statePath.empty()) cached.open(statePath, std::ios::binary);
   if (cached.is_open()) {
-    world->loadState(cached);
+    try {
+      world->loadState(cached);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(statePath + ": " + e.what() + " (remove it to make it again)");
+    }
   } else {
     discsim::settleBed(*world, c);
     world->disc()->setAngularSpeed(c.spinSpeed);
@@ -222,8 +226,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--frame", frame,
                  "frame Bullet finds pairs in: auto (the one the beads move less in, changed when "
-                 "the other "
-                 "has been better for 3 builds), lab, pan")
+                 "the other has been better for 3 builds), lab, pan")
       ->check(CLI::IsMember({"auto", "lab", "pan"}))
       ->capture_default_str();
   app.add_option("--threads", threads, "worker threads")
@@ -307,8 +310,9 @@ int main(int argc, char** argv) {
                       tiles, static_cast<std::size_t>(keepArraysBelow), skin, reorderEvery,
                       stateDir);
         } catch (const std::exception& e) {
+          // A saved state that cannot be read or written (--state-dir) is bad input.
           std::fprintf(stderr, "bench_scaling: %ld beads: %s\n", target, e.what());
-          _exit(1);
+          _exit(2);
         }
         if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(1);
         _exit(0);
@@ -321,7 +325,7 @@ int main(int argc, char** argv) {
       waitpid(child, &status, 0);
       if (!ok) {
         std::fprintf(stderr, "bench_scaling: the run with %ld beads failed\n", target);
-        return 1;
+        return WIFEXITED(status) && WEXITSTATUS(status) == 2 ? 2 : 1;
       }
       if (reference == 0.0) reference = r.rate, referenceContact = r.nsPerContact;
       std::printf(
