@@ -141,7 +141,8 @@ target_link_libraries(discsim_render PUBLIC discsim_png Eigen3::Eigen PRIVATE Pk
 
 # app: case files, runs, outputs, the command line's pieces (everything in app/ but main.cpp).
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
-list(REMOVE_ITEM APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
+list(REMOVE_ITEM APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/app/large_pages.cpp)
 add_library(discsim_app STATIC ${APP_SOURCES})
 target_include_directories(discsim_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(discsim_app PUBLIC discsim_regimes discsim_physics discsim_render discsim_plot CLI11::CLI11 nlohmann_json::nlohmann_json)
@@ -153,13 +154,17 @@ file(GLOB DOE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/doe/*.cpp)
 add_library(discsim_doe STATIC ${DOE_SOURCES})
 target_link_libraries(discsim_doe PUBLIC discsim_app discsim_plot Boost::headers)
 
+# Large blocks on huge pages (app/large_pages.cpp replaces operator new): only in the programs
+# that step beds, never in the libraries.
+add_library(discsim_large_pages OBJECT app/large_pages.cpp)
+
 add_executable(discsim app/main.cpp)
-target_link_libraries(discsim PRIVATE discsim_app discsim_doe)
+target_link_libraries(discsim PRIVATE discsim_large_pages discsim_app discsim_doe)
 
 add_executable(bench_disc bench/bench_disc.cpp)
-target_link_libraries(bench_disc PRIVATE discsim_app)
+target_link_libraries(bench_disc PRIVATE discsim_large_pages discsim_app)
 add_executable(bench_scaling bench/bench_scaling.cpp)
-target_link_libraries(bench_scaling PRIVATE discsim_app)
+target_link_libraries(bench_scaling PRIVATE discsim_large_pages discsim_app)
 
 add_executable(bench_render bench/bench_render.cpp)
 target_link_libraries(bench_render PRIVATE discsim_app)

@@ -31,3 +31,8 @@ add_executable(render_tests ${RENDER_TESTS})
 target_link_libraries(render_tests PRIVATE discsim_render discsim_plot discsim_png GTest::gtest_main)
 target_compile_definitions(render_tests PRIVATE DISCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# app/large_pages.cpp replaces operator new, so it is tested in an executable of its own.
+add_executable(large_pages_tests large_pages/large_pages_test.cpp)
+target_link_libraries(large_pages_tests PRIVATE discsim_large_pages GTest::gtest_main)
+gtest_discover_tests(large_pages_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
