@@ -76,6 +76,7 @@ add_library(discsim_physics STATIC
   physics/particle_store.cpp
   physics/disc_geometry.cpp
   physics/neighbor_list.cpp
+  physics/displacement_cells.cpp
   physics/pair_set.cpp
   physics/force_blocks.cpp
   physics/broadphase_bullet.cpp

@@ -3,8 +3,10 @@
 // steps. Prints particle-steps per second, the time split between broadphase, forces and
 // integration, and the candidate pairs per bead.
 //
-// Every combination of the listed filling degrees, skins, broadphases and thread counts is a
-// variant with its own world. The variants are timed in turns (--reps rounds of
+// Every combination of the listed filling degrees, skins, broadphases, Verlet criteria and thread
+// counts is a variant with its own world. bp% and ms/build include the relative criterion's
+// checks between builds (WorldSettings::verletCriterion). The variants are timed in turns (--reps
+// rounds of
 // --measure/--reps simulated seconds each), so that on a shared, noisy machine they all see the
 // same load; the median round is reported. The last column hashes the final bead state, so
 // variants that differ only in thread count must show the same hash (bit-identical runs).
@@ -12,7 +14,8 @@
 // timed loop runs after every step as `discsim run` does; us/step includes it.
 //
 //   bench_disc [--fd 2,5] [--ai 50] [--rs 10] [--warmup 1.0] [--measure 0.5] [--skin 2e-3]
-//              [--broadphase sap,dbvt,sap-lab,sap-pan,...] [--tiles 0,1,2] [--threads 1,2]
+//              [--broadphase sap,dbvt,sap-lab,sap-pan,...] [--verlet relative,half-skin]
+//              [--tiles 0,1,2] [--threads 1,2]
 //              [--reps 5] [--core-probe]
 #include <pthread.h>
 #include <sched.h>
@@ -43,6 +46,7 @@ using discsim::bench::pinThisThread;
 struct Variant {
   double fd = 0.0, skin = 0.0;
   std::string broadphase;  ///< sap, dbvt (frame auto), with -lab or -pan: that frame
+  std::string verlet;      ///< relative, half-skin (WorldSettings::verletCriterion)
   int threads = 1;
   discsim::DiscCase c;
   std::unique_ptr<discsim::World> world;
@@ -181,6 +185,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> broadphases{"sap"};
   std::vector<int> threadCounts{1};
   std::vector<int> tileCounts{0};
+  std::vector<std::string> verlets{"relative"};
   std::string rolling = "edem";
   int reps = 5;
   bool probeCores = false;
@@ -203,6 +208,13 @@ int main(int argc, char** argv) {
                  "sap-lab, dbvt-lab, sap-pan, dbvt-pan (in that frame) (list)")
       ->delimiter(',')
       ->check(CLI::IsMember({"sap", "dbvt", "sap-lab", "dbvt-lab", "sap-pan", "dbvt-pan"}))
+      ->capture_default_str();
+  app.add_option("--verlet", verlets,
+                 "when the Verlet list is built again (list): relative (once beads that could "
+                 "meet may have closed in by the skin), half-skin (once any bead has moved half "
+                 "the skin); the v column shows r or h")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"relative", "half-skin"}))
       ->capture_default_str();
   app.add_option("--threads", threadCounts, "thread counts (list)")
       ->delimiter(',')
@@ -233,39 +245,45 @@ int main(int argc, char** argv) {
   for (double fd : fills)
     for (double skin : skins)
       for (const std::string& b : broadphases)
-        for (int tiles : tileCounts)
-          for (int t : threadCounts) {
-            Variant v;
-            v.fd = fd;
-            v.skin = skin;
-            v.broadphase = b;
-            v.threads = t;
-            discsim::CaseConfig config;
-            config.set("run.fill_degree_percent", discsim::CaseValue(fd));
-            config.set("run.inclination_deg", discsim::CaseValue(ai));
-            config.set("run.speed_rpm", discsim::CaseValue(rs));
-            config.set("run.time_step_s", discsim::CaseValue(dt));
-            config.set("run.rolling_model", discsim::CaseValue(rolling));
-            v.c = config.toDiscCase();
-            v.c.world.skin = skin;
-            v.c.world.broadphase = b.rfind("sap", 0) == 0 ? discsim::BroadphaseKind::SweepAndPrune
-                                                          : discsim::BroadphaseKind::DynamicTree;
-            v.c.world.broadphaseFrame =
-                b.find("-lab") != std::string::npos   ? discsim::BroadphaseFrame::Lab
-                : b.find("-pan") != std::string::npos ? discsim::BroadphaseFrame::Pan
-                                                      : discsim::BroadphaseFrame::Auto;
-            v.c.world.threads = t;
-            v.c.world.broadphaseTiles = tiles;
-            v.c.world.keepBuildArraysBelow = static_cast<std::size_t>(keepArraysBelow);
-            std::fprintf(stderr, "preparing FD %.2f %% skin %.2f mm %s tiles %d, %d thread(s)...\n",
-                         fd, skin * 1e3, b.c_str(), tiles, t);
-            v.world = discsim::makeDiscWorld(v.c);
-            discsim::settleBed(*v.world, v.c);
-            v.world->disc()->setAngularSpeed(v.c.spinSpeed);
-            v.world->advance(warmup);
-            v.health = std::make_unique<discsim::HealthCheck>(*v.world, v.c.spinSpeed);
-            variants.push_back(std::move(v));
-          }
+        for (const std::string& verlet : verlets)
+          for (int tiles : tileCounts)
+            for (int t : threadCounts) {
+              Variant v;
+              v.fd = fd;
+              v.skin = skin;
+              v.broadphase = b;
+              v.verlet = verlet;
+              v.threads = t;
+              discsim::CaseConfig config;
+              config.set("run.fill_degree_percent", discsim::CaseValue(fd));
+              config.set("run.inclination_deg", discsim::CaseValue(ai));
+              config.set("run.speed_rpm", discsim::CaseValue(rs));
+              config.set("run.time_step_s", discsim::CaseValue(dt));
+              config.set("run.rolling_model", discsim::CaseValue(rolling));
+              v.c = config.toDiscCase();
+              v.c.world.skin = skin;
+              v.c.world.broadphase = b.rfind("sap", 0) == 0 ? discsim::BroadphaseKind::SweepAndPrune
+                                                            : discsim::BroadphaseKind::DynamicTree;
+              v.c.world.broadphaseFrame =
+                  b.find("-lab") != std::string::npos   ? discsim::BroadphaseFrame::Lab
+                  : b.find("-pan") != std::string::npos ? discsim::BroadphaseFrame::Pan
+                                                        : discsim::BroadphaseFrame::Auto;
+              v.c.world.threads = t;
+              v.c.world.verletCriterion = verlet == "half-skin"
+                                              ? discsim::VerletCriterion::HalfSkin
+                                              : discsim::VerletCriterion::RelativeDisplacement;
+              v.c.world.broadphaseTiles = tiles;
+              v.c.world.keepBuildArraysBelow = static_cast<std::size_t>(keepArraysBelow);
+              std::fprintf(stderr,
+                           "preparing FD %.2f %% skin %.2f mm %s tiles %d, %d thread(s)...\n", fd,
+                           skin * 1e3, b.c_str(), tiles, t);
+              v.world = discsim::makeDiscWorld(v.c);
+              discsim::settleBed(*v.world, v.c);
+              v.world->disc()->setAngularSpeed(v.c.spinSpeed);
+              v.world->advance(warmup);
+              v.health = std::make_unique<discsim::HealthCheck>(*v.world, v.c.spinSpeed);
+              variants.push_back(std::move(v));
+            }
 
   if (probeCores) printCoreProbe("before");
   const long stepsPerRound = std::max(1L, std::lround(measure / dt / reps));
@@ -292,8 +310,8 @@ int main(int argc, char** argv) {
     }
 
   if (probeCores) printCoreProbe("after");
-  std::printf("%6s %6s %7s %14s %3s %10s %8s %9s %9s %8s %6s %6s %6s %9s %9s %10s %8s %18s\n",
-              "FD%", "beads", "skin_mm", "bp", "thr", "Mpsteps/s", "min-max", "us/step",
+  std::printf("%6s %6s %7s %14s %1s %3s %10s %8s %9s %9s %8s %6s %6s %6s %9s %9s %10s %8s %18s\n",
+              "FD%", "beads", "skin_mm", "bp", "v", "thr", "Mpsteps/s", "min-max", "us/step",
               "cpu-us/st", "guard-us", "bp%", "force%", "integ%", "steps/bld", "ms/build",
               "pairs/bead", "cache/bd", "state hash");
   for (const Variant& v : variants) {
@@ -304,7 +322,8 @@ int main(int argc, char** argv) {
     const double staged = bp + fo + in;
     const double buildsPerRound = static_cast<double>(v.builds) / reps;
     std::printf(
-        "%6.2f %6.0f %7.3f %14s %3d %10.2f %4.1f-%-4.1f %8.1f %9.1f %8.2f %6.1f %6.1f %6.1f %9.1f "
+        "%6.2f %6.0f %7.3f %14s %1s %3d %10.2f %4.1f-%-4.1f %8.1f %9.1f %8.2f %6.1f %6.1f %6.1f "
+        "%9.1f "
         "%9.3f "
         "%10.2f "
         "%8.2f %18llx\n",
@@ -313,7 +332,8 @@ int main(int argc, char** argv) {
          (v.world->broadphaseFrame().pan ? "pan" : "lab") + "/" +
          std::to_string(v.world->broadphaseFrame().switches))
             .c_str(),
-        v.threads, 1e-6 * rate, 1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
+        v.verlet == "half-skin" ? "h" : "r", v.threads, 1e-6 * rate,
+        1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
         1e-6 * *std::max_element(v.rate.begin(), v.rate.end()), 1e6 * n / rate,
         1e6 * median(v.cpu) / static_cast<double>(stepsPerRound),
         1e6 * median(v.guard) / static_cast<double>(stepsPerRound), 100 * bp / staged,

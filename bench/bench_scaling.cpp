@@ -15,7 +15,8 @@
 // physics putting more contacts on each bead.
 //
 // steps/bld and ms/bld: timed steps per neighbour-list build, and the wall time of a build (the
-// broadphase update, the list rebuild, the force blocks), over the timed steps. prox/bld: bead
+// broadphase update, the list rebuild, the force blocks, and the relative criterion's checks of
+// the steps since the last build), over the timed steps. prox/bld: bead
 // proxies put into and taken out of the sweep-and-prune tiles per build (ghosts coming and going
 // across the tiles' bands; 0 with one tile).
 // frame, sw, pan/lab: the frame Bullet found pairs in at the end (WorldSettings::broadphaseFrame;
@@ -30,7 +31,7 @@
 //
 //   bench_scaling [--beads 1000,5000,20000,100000] [--threads 1] [--settle 0.2] [--warmup 0.1]
 //                 [--measure 0.04] [--similarity froude|rpm] [--broadphase sap|dbvt]
-//                 [--tiles 0] [--frame auto|lab|pan] [--skin 2e-3]
+//                 [--tiles 0] [--frame auto|lab|pan] [--skin 2e-3] [--verlet relative|half-skin]
 //                 [--rounds 1] [--cpu C] [--state-dir DIR]
 //
 // --rounds K runs the sizes K times in turn and ends with each size's median rate and its median
@@ -92,8 +93,8 @@ struct Result {
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
                discsim::BroadphaseKind broadphase, bool froude, discsim::BroadphaseFrame frame,
-               int tiles, std::size_t keepArraysBelow, double skin, int reorderEvery,
-               const std::string& stateDir) {
+               int tiles, std::size_t keepArraysBelow, double skin, discsim::VerletCriterion verlet,
+               int reorderEvery, const std::string& stateDir) {
   const double scale = std::cbrt(static_cast<double>(target) / 4306.0);
   const double rpm = froude ? 10.0 / std::sqrt(scale) : 10.0;
   discsim::CaseConfig config;
@@ -110,6 +111,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   c.world.broadphaseTiles = tiles;
   c.world.keepBuildArraysBelow = keepArraysBelow;
   c.world.skin = skin;
+  c.world.verletCriterion = verlet;
   if (reorderEvery >= 0) c.world.reorderInterval = reorderEvery;
   const long before = currentRssKiB();
   const double heapBefore = heapInUseBytes();
@@ -121,8 +123,8 @@ Result measure(long target, int threads, double settle, double warmup, double se
   const double firstStep =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
   // The state after the warm-up, kept in --state-dir under a name that holds what it depends on
-  // (the frame, tiles, threads and kept arrays do not change the trajectory; the skin changes
-  // only its last bits, so runs with other skins start from the same state).
+  // (the frame, tiles, threads and kept arrays do not change the trajectory; the skin and the
+  // Verlet criterion change only its last bits, so runs with others start from the same state).
   char name[160];
   std::snprintf(name, sizeof name, "/scaling-%ld-%s-settle%g-warmup%g-reorder%d.state", target,
                 froude ? "froude" : "rpm", settle, warmup, c.world.reorderInterval);
@@ -211,6 +213,7 @@ int main(int argc, char** argv) {
   std::string broadphase = "sap";
   std::string similarity = "froude";
   std::string frame = "auto";
+  std::string verlet = "relative";
   double settle = 0.2, warmup = 0.1, seconds = 0.04;
   double skin = discsim::WorldSettings{}.skin;
   int rounds = 1;
@@ -228,6 +231,11 @@ int main(int argc, char** argv) {
                  "frame Bullet finds pairs in: auto (the one the beads move less in, changed when "
                  "the other has been better for 3 builds), lab, pan")
       ->check(CLI::IsMember({"auto", "lab", "pan"}))
+      ->capture_default_str();
+  app.add_option("--verlet", verlet,
+                 "when the Verlet list is built again: relative (once beads that could meet may "
+                 "have closed in by the skin), half-skin (once any bead has moved half the skin)")
+      ->check(CLI::IsMember({"relative", "half-skin"}))
       ->capture_default_str();
   app.add_option("--threads", threads, "worker threads")
       ->check(CLI::Range(1, 256))
@@ -307,8 +315,10 @@ int main(int argc, char** argv) {
                       frame == "lab"   ? discsim::BroadphaseFrame::Lab
                       : frame == "pan" ? discsim::BroadphaseFrame::Pan
                                        : discsim::BroadphaseFrame::Auto,
-                      tiles, static_cast<std::size_t>(keepArraysBelow), skin, reorderEvery,
-                      stateDir);
+                      tiles, static_cast<std::size_t>(keepArraysBelow), skin,
+                      verlet == "half-skin" ? discsim::VerletCriterion::HalfSkin
+                                            : discsim::VerletCriterion::RelativeDisplacement,
+                      reorderEvery, stateDir);
         } catch (const std::exception& e) {
           // A saved state that cannot be read or written (--state-dir) is bad input.
           std::fprintf(stderr, "bench_scaling: %ld beads: %s\n", target, e.what());

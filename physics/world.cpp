@@ -393,6 +393,17 @@ void World::loadState(std::istream& in) {
   prepared_ = true;
   halfStepAhead_ = false;
   neighborsStale_ = listValid == 0;
+  // The pan's list must hold every bead that may reach the pan before the next build
+  // (farDisplacement): a state saved under the half-skin criterion holds fewer, and its list is
+  // then built again at the next step.
+  if (!neighborsStale_ && disc_) {
+    const double panReach = farDisplacement() * (1.0 + 1e-9) + 1e-12;
+    for (std::size_t i = 0; i < particles_.size() && !neighborsStale_; ++i)
+      if (!particles_.lost[i] && !discBead_[i] &&
+          !disc_->clearWithin(positionAtBuild_[i], particles_.radius[i], panReach))
+        neighborsStale_ = true;
+  }
+  buildDisplacementCells();
   panFrameAtBuildKnown_ = false;  // the frame is chosen afresh (it does not change the results)
   frameVotes_ = 0;
   // A world that had stepped holds Bullet's boxes where its beads were: every one of them jumps
@@ -575,10 +586,10 @@ void World::updateNeighbors() {
   if (!keepArrays) broadphase_->releaseOutput();
   // The pan's beads, flagged, then listed by increasing index. Bullet pairs with the pan every
   // bead inside its box, the whole bed; those that cannot reach the pan's surface before the next
-  // build (clear of it by more than the half skin any bead may move) are left out.
+  // build (clear of it by more than any bead may move: farDisplacement) are left out.
   markDiscBeads();
   discBeads_.clear();
-  const double panReach = halfSkin * (1.0 + 1e-9) + 1e-12;  // with a rounding allowance
+  const double panReach = farDisplacement() * (1.0 + 1e-9) + 1e-12;  // with a rounding allowance
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!discBead_[i]) continue;
     if (disc_ && disc_->clearWithin(p.position[i], p.radius[i], panReach)) {
@@ -598,6 +609,7 @@ void World::updateNeighbors() {
     carryPanState(from);
   }
   positionAtBuild_ = p.position;
+  buildDisplacementCells();
   blocks_.build(p.size(), neighbors_, settings_.forceBlockLevels);
   maxDisplacement2_ = 0.0;
   neighborsStale_ = false;
@@ -606,6 +618,44 @@ void World::updateNeighbors() {
   diag_.candidatePairsPerBead = static_cast<double>(neighbors_.pairCount()) / beads;
   diag_.cachePairsPerBead = static_cast<double>(broadphase_->stats().cachePairs) / beads;
   diag_.broadphaseSeconds += secondsSince(t0);
+}
+
+double World::farDisplacement() const {
+  const double halfSkin = 0.5 * settings_.skin;
+  return settings_.verletCriterion == VerletCriterion::RelativeDisplacement
+             ? kFarDisplacementInSkins * settings_.skin
+             : halfSkin;
+}
+
+void World::buildDisplacementCells() {
+  if (settings_.verletCriterion != VerletCriterion::RelativeDisplacement) {
+    displacementCells_.clear();
+    return;
+  }
+  // Beads of cells that are not neighbours were more than a side apart: while no bead has moved
+  // farDisplacement they stay more than 2 r_max apart (displacement_cells.h).
+  const ParticleStore& p = particles_;
+  double rMax = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.lost[i]) rMax = std::max(rMax, p.radius[i]);
+  displacementCells_.build(positionAtBuild_, p.lost, 2.0 * rMax + 2.0 * farDisplacement());
+}
+
+bool World::listExpired() {
+  const double halfSkin = 0.5 * settings_.skin;
+  // While no bead has moved half the skin, no pair can have closed in by the skin: no test.
+  if (!(maxDisplacement2_ > halfSkin * halfSkin)) return false;
+  if (settings_.verletCriterion == VerletCriterion::HalfSkin || displacementCells_.empty())
+    return true;
+  // A rounding allowance on both limits: the list is rebuilt a hair early, never late.
+  const double far = farDisplacement() * (1.0 - 1e-9);
+  if (!(maxDisplacement2_ < far * far)) return true;
+  const double skin = settings_.skin * (1.0 - 1e-9);
+  const auto t0 = Clock::now();
+  const bool closed = !(displacementCells_.closingBound2(particles_.position, positionAtBuild_,
+                                                         particles_.lost) < skin * skin);
+  diag_.broadphaseSeconds += secondsSince(t0);
+  return closed;
 }
 
 void World::step() { advanceSteps(1); }
@@ -635,8 +685,7 @@ void World::stepOnce(bool fuseNext) {
     disc_->advance(dt);
     broadphase_->setDiscPose(disc_->bodyRotation(), disc_->spec().origin);
   }
-  const double halfSkin = 0.5 * settings_.skin;
-  if (neighborsStale_ || maxDisplacement2_ > halfSkin * halfSkin) updateNeighbors();
+  if (neighborsStale_ || listExpired()) updateNeighbors();
 
   // The forces, each bead's second half-step as soon as its force is complete (finishBeads),
   // and with fuseNext the next step's first half-step of the bead too; then the step's sums over

@@ -5,8 +5,9 @@
 //   integrateFirstHalf   v += dt/2 F/m, w += dt/2 T/I (+ edem rolling budget), x += dt v (in
 //                        advanceSteps made by the last step's force loop, bead by bead)
 //   advance pan          spin angle += Omega dt; Bullet's kinematic pan body gets the new pose
-//   updateNeighbors      only when some bead moved more than skin/2 since the last build
-//                        (Verlet criterion): Bullet's broadphase + exact distance filter
+//   updateNeighbors      only when two beads that could meet may have closed in by the skin
+//                        since the last build (WorldSettings::verletCriterion): Bullet's
+//                        broadphase + exact distance filter
 //   computeForces        gravity, pp contacts over the Verlet list, pan and plane contacts;
 //                        and, chunk by chunk as each bead's force is complete, the second half:
 //                        the cross-block pairs' shares (addCrossShares), then v += dt/2 F/m,
@@ -27,6 +28,7 @@
 #include "contact_model/pair_batch.h"
 #include "physics/broadphase_bullet.h"
 #include "physics/disc_geometry.h"
+#include "physics/displacement_cells.h"
 #include "physics/force_blocks.h"
 #include "physics/neighbor_list.h"
 #include "physics/particle_store.h"
@@ -39,6 +41,15 @@ namespace discsim {
 class ThreadPool;
 
 enum class BroadphaseFrame { Auto, Lab, Pan };
+
+/// When the Verlet list is built again (displacement_cells.h). HalfSkin: once any bead has moved
+/// half the skin since the last build. RelativeDisplacement: once two beads that could meet may
+/// have closed in on each other by the skin (bounded over cells of the bed), or any bead has
+/// moved kFarDisplacementInSkins skins; the pan's list then holds the beads within that distance
+/// of it. Both keep every contact; the relative criterion keeps a list about twice as long in a
+/// flowing bed, whose neighbours move together.
+enum class VerletCriterion { HalfSkin, RelativeDisplacement };
+inline constexpr double kFarDisplacementInSkins = 1.5;
 /// BroadphaseFrame::Auto changes frame when the beads have moved, in the other frame, less than
 /// this share of their motion in the frame in use, over each of kFrameSwitchBuilds intervals
 /// between list builds in a row.
@@ -59,6 +70,7 @@ struct WorldSettings {
   double timeStep = 4.0e-5;                  ///< dt (unit: s)
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< (unit: m/s^2)
   double skin = 2.0e-3;                      ///< Verlet skin (unit: m)
+  VerletCriterion verletCriterion = VerletCriterion::RelativeDisplacement;
   rolling::Model rollingModel = rolling::Model::Edem;
   double broadphaseScale = 100.0;  ///< Bullet units per metre
   BroadphaseKind broadphase = BroadphaseKind::SweepAndPrune;
@@ -304,6 +316,13 @@ class World {
   std::vector<double> threadMax_;       ///< (threads) partial maxima
   std::vector<std::uint8_t> discBead_;  ///< (N) 1 = Bullet pairs the bead with the pan
   double maxDisplacement2_ = 0.0;
+  /// The list is built again before this step's forces (WorldSettings::verletCriterion).
+  bool listExpired();
+  /// Bins the beads for the relative criterion at positionAtBuild_ (clears them otherwise).
+  void buildDisplacementCells();
+  /// The largest displacement a bead may reach before a rebuild (unit: m).
+  double farDisplacement() const;
+  DisplacementCells displacementCells_;  ///< the relative criterion's cells, at the last build
   /// Picks the frame for this build (WorldSettings::broadphaseFrame), before the beads are
   /// re-sorted: it compares their positions with positionAtBuild_.
   bool choosePanFrame();

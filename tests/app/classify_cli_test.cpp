@@ -55,7 +55,11 @@ fs::path shortRun(int rpm) {
                            " --time 1.5 --window 0.5 --no-progress --set run.settle_max_s=0.5 "
                            "--set output.snapshot_interval_s=0.05 --image-size 512 --out " +
                            out.string());
-  EXPECT_EQ(r.code, 0) << r.output;
+  // Complete: exit 0, or 1 when beads were flung over the lip (at 70 rpm, Froude 0.96, a bead
+  // or two may leave in 1.5 s; which ones is chaotic, so the count is not asserted).
+  EXPECT_TRUE(r.code == 0 || (r.code == 1 && fs::exists(out / "summary.json") &&
+                              readJson(out / "summary.json")["beads_lost"].get<long>() > 0))
+      << r.output;
   return out;
 }
 

@@ -484,6 +484,7 @@ TEST(Broadphase, VerletListHoldsEveryContactUntilBeadsMoveHalfTheSkin) {
   const Packing p = densePacking(3);
   MaterialSet ms = studyMeasuredSet();
   WorldSettings s;
+  s.verletCriterion = VerletCriterion::HalfSkin;  // (the relative one: displacement_cells_test)
   s.gravity.setZero();
   s.timeStep = 2.0e-5;  // the smallest beads (0.9 R) need dt <= t_c/20 = 3.9e-5 s
   World w(ms, s);

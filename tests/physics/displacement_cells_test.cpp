@@ -1,0 +1,205 @@
+// The relative-displacement criterion (physics/displacement_cells.h): its bound holds for every
+// pair of beads that could meet, and a world that keeps its list by it misses no contact while
+// building the list less often than the half-skin criterion.
+#include "physics/displacement_cells.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "physics/world.h"
+#include "physics_test_util.h"
+
+namespace discsim {
+namespace {
+
+using testutil::kBeadRadius;
+
+/// Beads at random in a 0.1 m cube, and a displacement field: a shear along x growing with y,
+/// random jitter and a few beads that jumped far.
+struct Field {
+  std::vector<Eigen::Vector3d> atBuild, now;
+  std::vector<std::uint8_t> lost;
+};
+
+Field randomField(std::uint64_t seed, double shearRate, double jitter) {
+  Field f;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> box(0.0, 0.1), unit(-1.0, 1.0);
+  for (int i = 0; i < 1500; ++i) {
+    const Eigen::Vector3d x(box(rng), box(rng), box(rng));
+    Eigen::Vector3d d(shearRate * (x.y() - 0.05), 0.0, 0.0);
+    d += jitter * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    if (i % 500 == 7) d += Eigen::Vector3d(0.0, 0.0, 0.004);  // a jump
+    f.atBuild.push_back(x);
+    f.now.push_back(x + d);
+    f.lost.push_back(0);
+  }
+  return f;
+}
+
+/// The largest |D_i - D_j| over beads in play that were closer than `within` at the build.
+double bruteClosing(const Field& f, double within) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < f.now.size(); ++i)
+    for (std::size_t j = i; j < f.now.size(); ++j) {
+      if (f.lost[i] || f.lost[j]) continue;
+      if ((f.atBuild[i] - f.atBuild[j]).norm() >= within) continue;
+      worst = std::max(worst, ((f.now[i] - f.atBuild[i]) - (f.now[j] - f.atBuild[j])).norm());
+    }
+  return worst;
+}
+
+TEST(DisplacementCells, BoundHoldsForEveryPairThatWasWithinACellSide) {
+  const double cell = 0.012;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    Field f = randomField(seed, 0.02 * static_cast<double>(seed), 2e-4);
+    DisplacementCells cells;
+    cells.build(f.atBuild, f.lost, cell);
+    const double bound = std::sqrt(cells.closingBound2(f.now, f.atBuild, f.lost));
+    // Beads closer than a cell side lie in the same or neighbouring cells.
+    const double brute = bruteClosing(f, cell);
+    std::printf("seed %d: %zu cells, bound %.3f mm, largest closing within a side %.3f mm\n",
+                static_cast<int>(seed), cells.cellCount(), 1e3 * bound, 1e3 * brute);
+    EXPECT_GE(bound, brute);
+    // Not wildly loose: the jumps (4 mm) and the shear across two cells set it.
+    EXPECT_LT(bound, brute + 2.0 * 0.02 * static_cast<double>(seed) * 2.0 * cell + 4 * 2e-4);
+  }
+}
+
+TEST(DisplacementCells, RigidTranslationClosesNothingAndLostBeadsCount) {
+  Field f = randomField(9, 0.0, 0.0);
+  for (std::size_t i = 0; i < f.now.size(); ++i)
+    f.now[i] = f.atBuild[i] + Eigen::Vector3d(0.003, -0.001, 0.002);
+  DisplacementCells cells;
+  cells.build(f.atBuild, f.lost, 0.012);
+  // Zero but for the rounding of x + u - x (1e-17 m against the skin's 2e-3).
+  EXPECT_LT(std::sqrt(cells.closingBound2(f.now, f.atBuild, f.lost)), 1e-16);
+  // A bead retired after the build is left out, wherever it went; one in play is not.
+  f.now[10] += Eigen::Vector3d(1.0, 0.0, 0.0);
+  f.lost[10] = 1;
+  EXPECT_LT(std::sqrt(cells.closingBound2(f.now, f.atBuild, f.lost)), 1e-16);
+  f.lost[10] = 0;
+  EXPECT_GT(std::sqrt(cells.closingBound2(f.now, f.atBuild, f.lost)), 0.999);
+}
+
+/// Pairs in contact (closer than r_i + r_j), by a sweep along x independent of the engine.
+long contactsBySweep(const ParticleStore& p) {
+  std::vector<std::size_t> order(p.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return p.position[a].x() < p.position[b].x(); });
+  const double rMax = *std::max_element(p.radius.begin(), p.radius.end());
+  long count = 0;
+  for (std::size_t a = 0; a < order.size(); ++a)
+    for (std::size_t b = a + 1; b < order.size(); ++b) {
+      const std::size_t i = order[a], j = order[b];
+      if (p.position[j].x() - p.position[i].x() >= 2.0 * rMax) break;
+      const double cut = p.radius[i] + p.radius[j];
+      if ((p.position[i] - p.position[j]).squaredNorm() < cut * cut) ++count;
+    }
+  return count;
+}
+
+struct ShearRun {
+  long builds = 0, steps = 0, mismatches = 0, contacts = 0;
+};
+
+/// A block of 8 x 24 x 8 beads (a cubic lattice 2 % wider than the beads, jittered) sheared
+/// along x at 15 /s (+-1.1 m/s at its faces) with random velocities of 0.1 m/s, no gravity, no
+/// walls; each step the engine's contact count against the sweep's.
+ShearRun shearedBlock(VerletCriterion criterion) {
+  MaterialSet ms = studyMeasuredSet();
+  WorldSettings s;
+  s.gravity.setZero();
+  s.timeStep = 2.0e-5;
+  s.verletCriterion = criterion;
+  World w(ms, s);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), size(0.95, 1.0);
+  const double spacing = 2.04 * kBeadRadius;
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 24; ++j)
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d x = spacing * Eigen::Vector3d(i, j, k) +
+                                  0.01 * kBeadRadius * Eigen::Vector3d(unit(rng), unit(rng), 0);
+        const Eigen::Vector3d v = Eigen::Vector3d(15.0 * (x.y() - 11.5 * spacing), 0.0, 0.0) +
+                                  0.1 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+        w.particles().add(x, size(rng) * kBeadRadius, ms.particle.density, v);
+      }
+  ShearRun run;
+  for (int step = 0; step < 2000; ++step) {
+    w.step();
+    const long brute = contactsBySweep(w.particles());
+    run.contacts += brute;
+    if (brute != w.diagnostics().contactsPP && run.mismatches++ < 5)
+      ADD_FAILURE() << "step " << step << ": engine evaluated " << w.diagnostics().contactsPP
+                    << " contacts, the sweep finds " << brute;
+  }
+  run.builds = w.diagnostics().listBuilds;
+  run.steps = 2000;
+  return run;
+}
+
+TEST(VerletCriterion, RelativeDisplacementMissesNoContactAndBuildsLessOften) {
+  const ShearRun relative = shearedBlock(VerletCriterion::RelativeDisplacement);
+  const ShearRun half = shearedBlock(VerletCriterion::HalfSkin);
+  std::printf(
+      "sheared block: relative criterion %ld builds (%.1f steps a build), half skin %ld (%.1f); "
+      "contacts %ld / %ld\n",
+      relative.builds, double(relative.steps) / relative.builds, half.builds,
+      double(half.steps) / half.builds, relative.contacts, half.contacts);
+  EXPECT_EQ(relative.mismatches, 0);
+  EXPECT_EQ(half.mismatches, 0);
+  EXPECT_GT(relative.contacts, 2000);  // the beads do collide
+  // The block's faces move 2.2 m/s apart, beads a cell apart about 0.2 m/s: lists last
+  // several times longer.
+  EXPECT_LT(2 * relative.builds, half.builds);
+}
+
+// Two rigid blocks (6 x 6 x 6 beads each, at rest inside) closing head-on at 1 m/s, their
+// faces 3 mm apart with a cell boundary between them, so that no cell holds beads of both: only
+// the bound over neighbouring cells sees them close in. The list must be built again before they
+// touch.
+TEST(VerletCriterion, BlocksClosingAcrossACellBoundaryAreSeen) {
+  MaterialSet ms = studyMeasuredSet();
+  WorldSettings s;
+  s.gravity.setZero();
+  s.timeStep = 2.0e-5;
+  World w(ms, s);
+  const double r = kBeadRadius, spacing = 2.04 * r;
+  const double cell = 2.0 * r + 2.0 * kFarDisplacementInSkins * s.skin;  // World's cell side
+  const double boundary = 3.0 * cell, gap = 3.0e-3;
+  for (int side = 0; side < 2; ++side)
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j)
+        for (int k = 0; k < 6; ++k) {
+          const double x = side == 0 ? boundary - 0.5 * gap - r - i * spacing
+                                     : boundary + 0.5 * gap + r + i * spacing;
+          const Eigen::Vector3d at(x, (j + 0.5) * spacing, (k + 0.5) * spacing);
+          w.particles().add(at, r, ms.particle.density,
+                            Eigen::Vector3d(side == 0 ? 0.5 : -0.5, 0.0, 0.0));
+        }
+  long mismatches = 0, contacts = 0;
+  for (int step = 0; step < 300; ++step) {
+    w.step();
+    const long brute = contactsBySweep(w.particles());
+    contacts += brute;
+    if (brute != w.diagnostics().contactsPP && mismatches++ < 5)
+      ADD_FAILURE() << "step " << step << ": engine evaluated " << w.diagnostics().contactsPP
+                    << " contacts, the sweep finds " << brute;
+  }
+  std::printf("closing blocks: %ld list builds, %ld contacts over 300 steps\n",
+              w.diagnostics().listBuilds, contacts);
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(contacts, 36 * 100);  // the faces' 36 pairs meet at step 150 and stay in contact
+  EXPECT_GE(w.diagnostics().listBuilds, 2);
+}
+
+}  // namespace
+}  // namespace discsim
