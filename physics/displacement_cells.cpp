@@ -55,25 +55,29 @@ void DisplacementCells::build(const std::vector<Eigen::Vector3d>& atBuild,
     cellOfBead_[i] = it->second;
   }
   // Each cell with itself and the 13 neighbours of positive offset (the first nonzero component
-  // of (dx, dy, dz) positive): every pair of touching cells once.
+  // of (dx, dy, dz) positive): every pair of touching cells once. Gathered in a scratch array,
+  // then copied into one of exactly that size.
   const std::size_t cells = keyOfCell.size();
   neighborStart_.assign(cells + 1, 0);
-  neighbor_.clear();
-  neighbor_.reserve(cells * 8);
+  std::vector<std::uint32_t> found;
+  found.reserve(cells * 8);
   for (std::size_t a = 0; a < cells; ++a) {
-    neighborStart_[a] = static_cast<std::uint32_t>(neighbor_.size());
-    neighbor_.push_back(static_cast<std::uint32_t>(a));
+    neighborStart_[a] = static_cast<std::uint32_t>(found.size());
+    found.push_back(static_cast<std::uint32_t>(a));
+    const auto& k = keyOfCell[a];
     for (int dx = 0; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
           if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0))) continue;
-          const auto& k = keyOfCell[a];
           const auto it = idOf.find(packKey(k.x() + dx, k.y() + dy, k.z() + dz));
-          if (it != idOf.end()) neighbor_.push_back(it->second);
+          if (it != idOf.end()) found.push_back(it->second);
         }
   }
-  neighborStart_[cells] = static_cast<std::uint32_t>(neighbor_.size());
+  neighborStart_[cells] = static_cast<std::uint32_t>(found.size());
+  neighbor_.assign(found.begin(), found.end());
+  neighbor_.shrink_to_fit();
   box_.resize(cells * 6);
+  box_.shrink_to_fit();
 }
 
 double DisplacementCells::closingBound2(const std::vector<Eigen::Vector3d>& position,
