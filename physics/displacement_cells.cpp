@@ -47,7 +47,8 @@ void DisplacementCells::build(const std::vector<Eigen::Vector3d>& atBuild,
   for (std::size_t i = 0; i < n; ++i) {
     if (lost[i]) continue;
     const Eigen::Vector3d k = (atBuild[i] / cell).array().floor();
-    if (!(k.cwiseAbs().maxCoeff() < limit)) continue;  // also NaN
+    // Each component on its own: Eigen's maxCoeff may pass over a NaN.
+    if (!(std::abs(k.x()) < limit && std::abs(k.y()) < limit && std::abs(k.z()) < limit)) continue;
     const Eigen::Matrix<std::int64_t, 3, 1> key = k.cast<std::int64_t>();
     const auto [it, fresh] = idOf.try_emplace(packKey(key.x(), key.y(), key.z()),
                                               static_cast<std::uint32_t>(keyOfCell.size()));

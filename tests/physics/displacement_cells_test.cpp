@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <vector>
@@ -86,6 +87,22 @@ TEST(DisplacementCells, RigidTranslationClosesNothingAndLostBeadsCount) {
   EXPECT_LT(std::sqrt(cells.closingBound2(f.now, f.atBuild, f.lost)), 1e-16);
   f.lost[10] = 0;
   EXPECT_GT(std::sqrt(cells.closingBound2(f.now, f.atBuild, f.lost)), 0.999);
+}
+
+TEST(DisplacementCells, NonFiniteOrFarBuildPositionsAreBinnedNowhere) {
+  // A checkpoint may hold any bytes: beads at NaN, infinity or beyond the broadphase's reach get
+  // no cell (no undefined conversion to an integer key), the others still do.
+  Field f = randomField(4, 0.0, 0.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  f.atBuild[0] = Eigen::Vector3d(0.01, nan, 0.02);
+  f.atBuild[1] = Eigen::Vector3d(std::numeric_limits<double>::infinity(), 0.0, 0.0);
+  f.atBuild[2] = Eigen::Vector3d(0.0, 0.0, -1e9);
+  f.now = f.atBuild;
+  DisplacementCells cells;
+  cells.build(f.atBuild, f.lost, 0.012);
+  EXPECT_GT(cells.cellCount(), 100u);
+  f.now[5] += Eigen::Vector3d(0.0, 0.001, 0.0);
+  EXPECT_NEAR(std::sqrt(cells.closingBound2(f.now, f.atBuild, f.lost)), 0.001, 1e-12);
 }
 
 /// Pairs in contact (closer than r_i + r_j), by a sweep along x independent of the engine.
