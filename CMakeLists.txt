@@ -158,6 +158,7 @@ target_link_libraries(discsim_doe PUBLIC discsim_app discsim_plot Boost::headers
 # Large blocks on huge pages (app/large_pages.cpp replaces operator new): only in the programs
 # that step beds, never in the libraries.
 add_library(discsim_large_pages OBJECT app/large_pages.cpp)
+target_include_directories(discsim_large_pages PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
 
 add_executable(discsim app/main.cpp)
 target_link_libraries(discsim PRIVATE discsim_large_pages discsim_app discsim_doe)

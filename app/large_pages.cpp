@@ -15,20 +15,13 @@
 // Memory still comes from malloc and goes back with free (the default operator delete), so heap
 // accounting (mallinfo2) is unchanged. Under AddressSanitizer this file is empty: the sanitizer
 // replaces operator new itself and would report malloc'd memory freed with delete.
+#include "large_pages.h"
+
 #include <sys/mman.h>
 
 #include <cstdint>
 #include <cstdlib>
 #include <new>
-
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define DISCSIM_ASAN 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__)
-#define DISCSIM_ASAN 1
-#endif
 
 #ifndef DISCSIM_ASAN
 

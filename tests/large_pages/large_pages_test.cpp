@@ -2,6 +2,8 @@
 // app/large_pages.cpp: blocks of 2 MiB and more start on a huge-page boundary and are advised
 // MADV_HUGEPAGE (the "hg" flag of their mapping), smaller ones are malloc's; a block that cannot
 // be had throws.
+#include "large_pages.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -10,15 +12,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define DISCSIM_ASAN 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__)
-#define DISCSIM_ASAN 1
-#endif
 
 namespace {
 
@@ -49,14 +42,10 @@ bool kernelHasThp() {
   return std::getline(mode, text) && text.find("[never]") == std::string::npos;
 }
 
-#ifdef DISCSIM_ASAN
-#define SKIP_UNDER_ASAN() GTEST_SKIP() << "app/large_pages.cpp is left out under AddressSanitizer"
-#else
-#define SKIP_UNDER_ASAN() (void)0
-#endif
+constexpr const char* kLeftOut = "app/large_pages.cpp is left out under AddressSanitizer";
 
 TEST(LargePages, LargeBlocksStartOnAHugePageAndAreAdvised) {
-  SKIP_UNDER_ASAN();
+  if (!discsim::kLargePagesInUse) GTEST_SKIP() << kLeftOut;
   std::vector<double> big(6u << 20 >> 3);  // 6 MiB, zeroed
   ASSERT_EQ(reinterpret_cast<std::uintptr_t>(big.data()) % kHugePage, 0u);
   if (!kernelHasThp()) GTEST_SKIP() << "no transparent huge pages on this kernel";
@@ -66,7 +55,7 @@ TEST(LargePages, LargeBlocksStartOnAHugePageAndAreAdvised) {
 }
 
 TEST(LargePages, SmallBlocksAreMallocsAndWork) {
-  SKIP_UNDER_ASAN();
+  if (!discsim::kLargePagesInUse) GTEST_SKIP() << kLeftOut;
   // Below 2 MiB nothing is aligned or advised: 64 blocks of 1 MiB, written and read back.
   std::vector<std::vector<std::uint8_t>> blocks;
   int aligned = 0;
@@ -79,7 +68,7 @@ TEST(LargePages, SmallBlocksAreMallocsAndWork) {
 }
 
 TEST(LargePages, ABlockThatCannotBeHadThrows) {
-  SKIP_UNDER_ASAN();
+  if (!discsim::kLargePagesInUse) GTEST_SKIP() << kLeftOut;
   EXPECT_THROW(
       {
         void* p = ::operator new (std::size_t{1} << 60);
