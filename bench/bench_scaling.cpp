@@ -93,8 +93,8 @@ struct Result {
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
                discsim::BroadphaseKind broadphase, bool froude, discsim::BroadphaseFrame frame,
-               int tiles, std::size_t keepArraysBelow, double skin, discsim::VerletCriterion verlet,
-               int reorderEvery, const std::string& stateDir) {
+               int tiles, int group, std::size_t keepArraysBelow, double skin,
+               discsim::VerletCriterion verlet, int reorderEvery, const std::string& stateDir) {
   const double scale = std::cbrt(static_cast<double>(target) / 4306.0);
   const double rpm = froude ? 10.0 / std::sqrt(scale) : 10.0;
   discsim::CaseConfig config;
@@ -109,6 +109,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   c.world.broadphase = broadphase;
   c.world.broadphaseFrame = frame;
   c.world.broadphaseTiles = tiles;
+  c.world.broadphaseGroup = group;
   c.world.keepBuildArraysBelow = keepArraysBelow;
   c.world.skin = skin;
   c.world.verletCriterion = verlet;
@@ -210,6 +211,7 @@ int main(int argc, char** argv) {
   std::vector<long> sizes{1000, 5000, 20000, 100000};
   int threads = 1;
   int tiles = 0;
+  int group = discsim::WorldSettings{}.broadphaseGroup;
   std::string broadphase = "sap";
   std::string similarity = "froude";
   std::string frame = "auto";
@@ -244,6 +246,11 @@ int main(int argc, char** argv) {
                  "sweep-and-prune tiles (0 = the default: the larger of the thread count and one "
                  "per 6 000 beads)")
       ->check(CLI::Range(0, discsim::BulletBroadphase::kMaxTiles))
+      ->capture_default_str();
+  app.add_option("--group", group,
+                 "beads per sweep-and-prune proxy (a proxy per run of this many consecutive "
+                 "beads; the pairs found are the same)")
+      ->check(CLI::Range(1, discsim::BulletBroadphase::kMaxGroupSize))
       ->capture_default_str();
   long keepArraysBelow = static_cast<long>(discsim::WorldSettings{}.keepBuildArraysBelow);
   app.add_option("--keep-arrays-below", keepArraysBelow,
@@ -315,7 +322,7 @@ int main(int argc, char** argv) {
                       frame == "lab"   ? discsim::BroadphaseFrame::Lab
                       : frame == "pan" ? discsim::BroadphaseFrame::Pan
                                        : discsim::BroadphaseFrame::Auto,
-                      tiles, static_cast<std::size_t>(keepArraysBelow), skin,
+                      tiles, group, static_cast<std::size_t>(keepArraysBelow), skin,
                       verlet == "half-skin" ? discsim::VerletCriterion::HalfSkin
                                             : discsim::VerletCriterion::RelativeDisplacement,
                       reorderEvery, stateDir);

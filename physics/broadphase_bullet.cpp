@@ -24,6 +24,9 @@ constexpr int kDiscIndex = -1;
 constexpr std::size_t kGhostsRemovedTogether = 32;
 /// Beads farther than this from the lab origin on any axis take no part (unit: m).
 constexpr double kReach = 1e4;
+/// A group's box spans at most this many of the widest bead's boxes on each axis when made
+/// (the beads of a run that would stretch it further start a new group).
+constexpr double kGroupSpanInBoxes = 3.0;
 
 /// The sweep and prune's record of overlapping boxes: Bullet's pair-cache interface over a
 /// PairSet of handle ids (pair_set.h), about a third of the memory of Bullet's hashed cache.
@@ -252,34 +255,40 @@ struct Tile {
   std::unique_ptr<SweepPairCache> sweepPairs;  ///< the sweep and prune's pairs (dbvt: Bullet's)
   std::unique_ptr<btBroadphaseInterface> broadphase;
   btBroadphaseProxy* disc = nullptr;  ///< the pan's proxy here
-  /// A bead held here: its index and proxy. By increasing bead; a list rather than a slot per
-  /// bead, so that memory grows with the beads held, not with beads times tiles.
+  /// An item (a group of beads, or one bead: BulletBroadphase::setGroupSize) held here: its index
+  /// and proxy. By increasing item; a list rather than a slot per item, so that memory grows with
+  /// the items held, not with items times tiles.
   struct Member {
-    std::uint32_t bead;
+    std::uint32_t item;
     btBroadphaseProxy* proxy;
   };
   std::vector<Member> members;
-  static bool byBead(const Member& a, const Member& b) { return a.bead < b.bead; }
-  /// Sweep and prune only: the bead (or kDiscIndex) of each handle id, set at each update from
-  /// the members, so that the read-out looks a pair's beads up in 4 bytes a handle instead of in
+  static bool byItem(const Member& a, const Member& b) { return a.item < b.item; }
+  /// Sweep and prune only: the item (or kDiscIndex) of each handle id, set at each update from
+  /// the members, so that the read-out looks a pair's items up in 4 bytes a handle instead of in
   /// Bullet's 128-byte handles (scattered: a cache miss per lookup). Stale for free handles,
   /// which hold no pairs.
-  std::vector<int> beadOfHandle;
+  std::vector<int> itemOfHandle;
   int capacity = 0;  ///< sweep and prune handles (0: no limit)
   // The region, on the two cut axes (Bullet units): lo[a] <= x < hi[a].
   double lo[2] = {-HUGE_VAL, -HUGE_VAL}, hi[2] = {HUGE_VAL, HUGE_VAL};
   bool full = false;  ///< this update needed more handles than the capacity
   std::size_t homes = 0;
-  // This update's output: the pairs and pan beads whose (lower) bead lives here.
+  // This update's output: the pairs and pan beads whose (lower) item lives here.
   std::vector<std::pair<int, int>> pairs;
   std::vector<int> discBeads;
-  std::size_t beadBead = 0;
+  std::size_t beadBead = 0;   ///< bead pairs read out (tested, with groups)
+  std::size_t itemPairs = 0;  ///< pairs of items (proxies) read out
+  /// With groups, this update's pairs of items (lower item living here first), then the same
+  /// by lower item (CSR: rows by item, partners).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> itemPairList;
+  std::vector<std::uint32_t> itemRow, itemPartner;
   // The last update's output sizes: the next one reserves a little more than these, so that
   // output freed between builds (releaseOutput) is mapped once, not grown by doubling.
   std::size_t lastPairs = 0, lastDiscBeads = 0;
   std::size_t added = 0, removed = 0;  ///< proxies added and removed by this update
-  /// This update's beads in play that may lie within reach of the region (a superset: the
-  /// exact test is made here), by increasing bead: one pass over the beads finds them for all
+  /// This update's items in play that may lie within reach of the region (a superset: the
+  /// exact test is made here), by increasing item: one pass over the items finds them for all
   /// tiles, so that no tile scans the whole bed.
   std::vector<std::uint32_t> near;
 
@@ -306,10 +315,12 @@ struct Tile {
 struct BulletBroadphase::Impl {
   static constexpr std::size_t kBeadsPerTile = BulletBroadphase::kBeadsPerTile;
   static constexpr std::size_t kMaxTiles = BulletBroadphase::kMaxTiles;
+  static constexpr int kMaxGroupSize = BulletBroadphase::kMaxGroupSize;
   double scale;
   BroadphaseKind kind;
   int tilesWanted = 0;  ///< 0 = one per thread, more for large beds (tileCount)
   int threads = 1;
+  int group = 1;  ///< beads per proxy, at most (setGroupSize)
   ParallelFor parallelFor;
   // Bullet's narrowphase never runs here, so its pools of contact manifolds and collision
   // algorithms (4096 each by default, about 10 MB) are cut to one element each.
@@ -332,10 +343,60 @@ struct BulletBroadphase::Impl {
   std::vector<double> cuts[2];
   double imbalanceAtCut = 0.0;  ///< busiest tile's home beads over the mean (0: not yet known)
   bool recut = false;           ///< re-make the tiles at the next update
-  // Per bead, this update (Bullet frame and units): centre, home tile (-1: out of play).
+  // Per bead, this update (Bullet frame and units): centre; whether out of play.
   std::vector<btVector3> centre;
-  std::vector<int> home;
   std::vector<std::uint8_t> outOfPlay;  ///< 1 = retired or out of reach
+  // Per item, this update: its box (the union of its beads' boxes in play; Bullet frame and
+  // units), whether out of play (no bead in play), home tile (-1: out of play).
+  std::vector<btVector3> itemMin, itemMax;
+  std::vector<std::uint8_t> itemOut;
+  std::vector<int> home;
+  /// Item g holds beads itemStart[g] .. itemStart[g + 1] - 1: a run of at most `group`
+  /// consecutive beads, cut short where the next bead would stretch its box past the group span.
+  /// Kept from one update to the next (the items' proxies with them) until the tiles are made
+  /// again; beads added since are grouped into new items at the end.
+  std::vector<std::uint32_t> itemStart{0};
+  btVector3 itemCentre(std::size_t g) const { return 0.5 * (itemMin[g] + itemMax[g]); }
+  std::size_t beadBegin(std::size_t g) const { return itemStart[g]; }
+  std::size_t beadEnd(std::size_t g) const { return itemStart[g + 1]; }
+
+  /// Groups beads from `first` on (the items before them kept), by this update's centres: an item
+  /// ends after `group` beads, or before a bead in play whose box would take the item's box past
+  /// `span` (Bullet units) on an axis. Beads out of play join the run without widening it.
+  void groupBeads(std::size_t first, const std::vector<double>& radius, double margin,
+                  double span) {
+    const std::size_t n = centre.size();
+    itemStart.resize(static_cast<std::size_t>(
+        std::upper_bound(itemStart.begin(), itemStart.end(), first) - itemStart.begin()));
+    if (itemStart.back() != first) itemStart.push_back(static_cast<std::uint32_t>(first));
+    btVector3 lo(HUGE_VAL, HUGE_VAL, HUGE_VAL), hi(-HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
+    std::size_t start = first;
+    for (std::size_t i = first; i < n; ++i) {
+      bool cut = i - start == static_cast<std::size_t>(group);
+      btVector3 boxLo = lo, boxHi = hi;
+      if (!outOfPlay[i]) {
+        const double h = (radius[i] + margin) * scale;
+        boxLo.setMin(centre[i] - btVector3(h, h, h));
+        boxHi.setMax(centre[i] + btVector3(h, h, h));
+        const btVector3 extent = boxHi - boxLo;
+        cut = cut || extent.x() > span || extent.y() > span || extent.z() > span;
+      }
+      if (cut && i > start) {
+        itemStart.push_back(static_cast<std::uint32_t>(i));
+        start = i;
+        boxLo = btVector3(HUGE_VAL, HUGE_VAL, HUGE_VAL);
+        boxHi = -boxLo;
+        if (!outOfPlay[i]) {
+          const double h = (radius[i] + margin) * scale;
+          boxLo = centre[i] - btVector3(h, h, h);
+          boxHi = centre[i] + btVector3(h, h, h);
+        }
+      }
+      lo = boxLo;
+      hi = boxHi;
+    }
+    if (n > start) itemStart.push_back(static_cast<std::uint32_t>(n));
+  }
   std::unique_ptr<btCylinderShapeZ> discShape;
   std::unique_ptr<btCollisionObject> disc;
   btVector3 discMin{0, 0, 0}, discMax{0, 0, 0};  ///< the pan's AABB this update
@@ -343,7 +404,7 @@ struct BulletBroadphase::Impl {
   Impl(double s, BroadphaseKind k) : scale(s), kind(k) {}
   ~Impl() { clearWorld(); }
 
-  static void* beadTag(std::size_t i) {
+  static void* itemTag(std::size_t i) {
     return reinterpret_cast<void*>(static_cast<std::uintptr_t>(i) + 1);
   }
   int indexOf(const btBroadphaseProxy* proxy) const {
@@ -403,12 +464,12 @@ struct BulletBroadphase::Impl {
     return true;
   }
 
-  /// Cuts at the quantiles of the beads' coordinate on one axis into at most `parts` intervals,
+  /// Cuts at the quantiles of the items' centres on one axis into at most `parts` intervals,
   /// none narrower than minWidth (Bullet units).
   std::vector<double> quantileCuts(int axis, int parts, double minWidth) const {
     std::vector<double> x;
-    for (std::size_t i = 0; i < centre.size(); ++i)
-      if (!outOfPlay[i]) x.push_back(centre[i][axis]);
+    for (std::size_t i = 0; i < itemOut.size(); ++i)
+      if (!itemOut[i]) x.push_back(itemCentre(i)[axis]);
     std::vector<double> cuts;
     if (parts <= 1 || x.size() < 2) return cuts;
     std::sort(x.begin(), x.end());
@@ -421,8 +482,8 @@ struct BulletBroadphase::Impl {
     return cuts;
   }
 
-  /// The tile count for `active` beads: tilesWanted, or (0) one per thread and one per
-  /// kBeadsPerTile beads, whichever is more.
+  /// The tile count for `active` items: tilesWanted, or (0) one per thread and one per
+  /// kBeadsPerTile items, whichever is more.
   int tileCount(std::size_t active) const {
     if (kind == BroadphaseKind::DynamicTree) return 1;
     if (tilesWanted > 0) return tilesWanted;
@@ -431,7 +492,7 @@ struct BulletBroadphase::Impl {
     return std::max(std::max(threads, bySize), 1);
   }
 
-  /// (Re)makes the tiles around the beads' centres (this update's), inside [mn, mx] (Bullet
+  /// (Re)makes the tiles around the items' centres (this update's), inside [mn, mx] (Bullet
   /// units); `reach` is the ghost reach of a new member.
   void makeWorld(btVector3 mn, btVector3 mx, double reach, double keep) {
     clearWorld();
@@ -441,11 +502,11 @@ struct BulletBroadphase::Impl {
     boundsMax = mx + btVector3(pad, pad, pad);
     std::size_t active = 0;
     btVector3 lo(HUGE_VAL, HUGE_VAL, HUGE_VAL), hi(-HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
-    for (std::size_t i = 0; i < centre.size(); ++i) {
-      if (outOfPlay[i]) continue;
+    for (std::size_t i = 0; i < itemOut.size(); ++i) {
+      if (itemOut[i]) continue;
       ++active;
-      lo.setMin(centre[i]);
-      hi.setMax(centre[i]);
+      lo.setMin(itemCentre(i));
+      hi.setMax(itemCentre(i));
     }
     // The cut axes: the beds's two longest; the tile grid as near square as the count allows.
     double spread[3];
@@ -482,8 +543,8 @@ struct BulletBroadphase::Impl {
         t.hi[1] = b + 1 < n1 ? cuts1[b] : HUGE_VAL;
         if (kind == BroadphaseKind::SweepAndPrune) {
           int members = 0;
-          for (std::size_t i = 0; i < centre.size(); ++i)
-            if (!outOfPlay[i] && t.gap(centre[i], cutAxis) <= reach) ++members;
+          for (std::size_t i = 0; i < itemOut.size(); ++i)
+            if (!itemOut[i] && t.gap(itemCentre(i), cutAxis) <= reach) ++members;
           // Handles are preallocated (about 130 bytes each, plus 48 bytes of edges): room for a
           // quarter more than now (an eighth for one tile), beyond that the tiles are re-made.
           const int room = n0 * n1 == 1 ? members / 8 : members / 4;
@@ -522,11 +583,11 @@ struct BulletBroadphase::Impl {
     return static_cast<int>(a * (cuts[1].size() + 1) + b);
   }
 
-  /// Each bead's home, and each tile's near list and home count: the tiles whose regions come
-  /// within `reach` of the bead (at most two along each cut axis), found by bisection on the
+  /// Each item's home, and each tile's near list and home count: the tiles whose regions come
+  /// within `reach` of the item (at most two along each cut axis), found by bisection on the
   /// cuts, with a margin for rounding (updateTile makes the exact test).
-  void assignBeads(double reach) {
-    const std::size_t n = centre.size();
+  void assignItems(double reach) {
+    const std::size_t n = itemOut.size();
     const double wide = reach * (1.0 + 1e-6) + 1e-6;
     for (auto& t : tiles) {
       t->near.clear();
@@ -535,13 +596,14 @@ struct BulletBroadphase::Impl {
     home.assign(n, -1);
     const std::size_t stride = cuts[1].size() + 1;
     for (std::size_t i = 0; i < n; ++i) {
-      if (outOfPlay[i]) continue;
-      const int own = homeOf(centre[i]);
+      if (itemOut[i]) continue;
+      const btVector3 c = itemCentre(i);
+      const int own = homeOf(c);
       home[i] = own;
       ++tiles[static_cast<std::size_t>(own)]->homes;
       std::size_t first[2], last[2];  // tile ranges within reach, on each cut axis
       for (int a = 0; a < 2; ++a) {
-        const double x = centre[i][cutAxis[a]];
+        const double x = c[cutAxis[a]];
         // Tile r spans [cuts[r - 1], cuts[r]): within reach if cuts[r] >= x - reach and
         // cuts[r - 1] <= x + reach.
         first[a] = static_cast<std::size_t>(
@@ -555,55 +617,71 @@ struct BulletBroadphase::Impl {
     }
   }
 
-  /// Brings tile k's proxies to this update's beads and reads out the pairs it owns.
+  /// The beads of item `of` in play whose boxes meet item `against`'s box, into out; their count.
+  int sift(std::size_t of, std::size_t against, double margin, const std::vector<double>& radius,
+           std::uint32_t* out) const {
+    const btVector3& lo = itemMin[against];
+    const btVector3& hi = itemMax[against];
+    int count = 0;
+    for (std::size_t u = beadBegin(of); u < beadEnd(of); ++u) {
+      const double h = (radius[u] + margin) * scale;
+      const btVector3& c = centre[u];
+      const bool meets = !outOfPlay[u] && c.x() + h >= lo.x() && c.x() - h <= hi.x() &&
+                         c.y() + h >= lo.y() && c.y() - h <= hi.y() && c.z() + h >= lo.z() &&
+                         c.z() - h <= hi.z();
+      out[count] = static_cast<std::uint32_t>(u);
+      count += meets ? 1 : 0;
+    }
+    return count;
+  }
+
+  /// Brings tile k's proxies to this update's items and reads out the pairs it owns.
   void updateTile(std::size_t k, const std::vector<double>& radius, double margin, double reach,
                   double keep, PairTest test, const std::vector<Eigen::Vector3d>& position) {
     Tile& t = *tiles[k];
     btBroadphaseInterface* bp = t.broadphase.get();
-    const std::size_t n = centre.size();
+    const std::size_t n = itemOut.size();
     if (t.disc) bp->setAabb(t.disc, discMin, discMax, &dispatcher);
     std::vector<BulkSweepAndPrune::NewProxy> fresh;
-    std::vector<std::uint32_t> freshBead;
+    std::vector<std::uint32_t> freshItem;
     std::vector<btBroadphaseProxy*> gone;  // removed together, after the pass
     std::size_t beyond = 0;                // members now past the keep distance
-    // One pass over the member list and, in step, the beads near the region (both by increasing
-    // bead): members retired or beyond the keep distance leave, the others get their boxes,
-    // beads within reach that are not members yet are collected. Kept members are compacted in
+    // One pass over the member list and, in step, the items near the region (both by increasing
+    // item): members retired or beyond the keep distance leave, the others get their boxes,
+    // items within reach that are not members yet are collected. Kept members are compacted in
     // place.
     constexpr std::size_t kNone = ~std::size_t{0};
     std::size_t read = 0, write = 0, next = 0;
     const std::size_t held = t.members.size(), nearby = t.near.size();
     while (read < held || next < nearby) {
-      const std::size_t m = read < held ? t.members[read].bead : kNone;
+      const std::size_t m = read < held ? t.members[read].item : kNone;
       const std::size_t c = next < nearby ? t.near[next] : kNone;
       const std::size_t i = std::min(m, c);
       next += c == i ? 1 : 0;
       btBroadphaseProxy* proxy = m == i ? t.members[read++].proxy : nullptr;
-      if (i >= n || outOfPlay[i]) {  // a retired bead (or one past the bead count) leaves
+      if (i >= n || itemOut[i]) {  // a retired item (or one past the item count) leaves
         if (proxy) gone.push_back(proxy);
         continue;
       }
-      const double d = t.gap(centre[i], cutAxis);
-      const double half = (radius[i] + margin) * scale;
-      const btVector3 extent(half, half, half);
+      const double d = t.gap(itemCentre(i), cutAxis);
       if (proxy) {
-        bp->setAabb(proxy, centre[i] - extent, centre[i] + extent, &dispatcher);
+        bp->setAabb(proxy, itemMin[i], itemMax[i], &dispatcher);
         t.members[write++] = {static_cast<std::uint32_t>(i), proxy};
         beyond += d > keep ? 1 : 0;
       } else if (d <= reach) {
-        fresh.push_back({centre[i] - extent, centre[i] + extent, beadTag(i)});
-        freshBead.push_back(static_cast<std::uint32_t>(i));
+        fresh.push_back({itemMin[i], itemMax[i], itemTag(i)});
+        freshItem.push_back(static_cast<std::uint32_t>(i));
       }
     }
     t.members.resize(write);
     // Ghosts past the keep distance leave together, once enough of them have gathered: a removal
     // costs a pass over the tile's edges and pairs however many go (removeBulk), and a ghost kept
     // a little longer costs only its box's update. Until then they stay members (correct, if
-    // idle: a pair is reported by its lower bead's home tile alone).
+    // idle: a pair is reported by its lower item's home tile alone).
     if (beyond >= std::max<std::size_t>(kGhostsRemovedTogether, write / 64)) {
       std::size_t kept = 0;
       for (const Tile::Member& m : t.members) {
-        if (t.gap(centre[m.bead], cutAxis) > keep)
+        if (t.gap(itemCentre(m.item), cutAxis) > keep)
           gone.push_back(m.proxy);
         else
           t.members[kept++] = m;
@@ -616,7 +694,7 @@ struct BulletBroadphase::Impl {
       t.full = true;  // the tiles are made again
       return;
     }
-    // The new beads (all of them at the first build, ghosts moving into reach later) go into the
+    // The new items (all of them at the first build, ghosts moving into reach later) go into the
     // sweep and prune at once.
     t.added = fresh.size();
     std::vector<btBroadphaseProxy*> handles;
@@ -631,48 +709,100 @@ struct BulletBroadphase::Impl {
     }
     const std::size_t stayed = t.members.size();
     for (std::size_t f = 0; f < handles.size(); ++f)
-      t.members.push_back({freshBead[f], handles[f]});
+      t.members.push_back({freshItem[f], handles[f]});
     std::inplace_merge(t.members.begin(), t.members.begin() + static_cast<long>(stayed),
-                       t.members.end(), Tile::byBead);
+                       t.members.end(), Tile::byItem);
     bp->calculateOverlappingPairs(&dispatcher);
     if (t.sweepPairs) {
-      t.beadOfHandle.resize(static_cast<std::size_t>(t.capacity));
+      t.itemOfHandle.resize(static_cast<std::size_t>(t.capacity));
       for (const Tile::Member& m : t.members)
-        t.beadOfHandle[static_cast<std::size_t>(m.proxy->m_uniqueId)] = static_cast<int>(m.bead);
-      if (t.disc) t.beadOfHandle[static_cast<std::size_t>(t.disc->m_uniqueId)] = kDiscIndex;
+        t.itemOfHandle[static_cast<std::size_t>(m.proxy->m_uniqueId)] = static_cast<int>(m.item);
+      if (t.disc) t.itemOfHandle[static_cast<std::size_t>(t.disc->m_uniqueId)] = kDiscIndex;
     }
 
-    // Read-out: a pair is this tile's if its lower bead lives here, a pan pair if its bead does.
+    // Read-out: a pair is this tile's if its lower item lives here, a pan pair if its item does.
     t.pairs.clear();
     t.discBeads.clear();
     reserveWithHeadroom(t.pairs, t.lastPairs);
     reserveWithHeadroom(t.discBeads, t.lastDiscBeads);
     t.beadBead = 0;
+    t.itemPairs = 0;
+    t.itemPairList.clear();
     const int self = static_cast<int>(k);
-    auto take = [&](int i, int j) {
-      if (i == kDiscIndex || j == kDiscIndex) {
-        const std::size_t bead = static_cast<std::size_t>(i == kDiscIndex ? j : i);
-        if (!outOfPlay[bead] && home[bead] == self) t.discBeads.push_back(static_cast<int>(bead));
-        return;
-      }
-      if (i > j) std::swap(i, j);
-      const std::size_t a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
-      if (outOfPlay[a] || outOfPlay[b] || home[a] != self) return;
+    // A bead pair (a < b, both in play) of two overlapping items, or of one item.
+    auto beadPair = [&](std::size_t a, std::size_t b) {
       ++t.beadBead;
       if (test == PairTest::Spheres) {
         const double cut = radius[a] + radius[b] + 2.0 * margin;
         if ((position[a] - position[b]).squaredNorm() >= cut * cut) return;
+      } else if (group > 1) {  // the bead boxes (with a proxy per bead, Bullet's own answer)
+        const double reachAB = (radius[a] + radius[b] + 2.0 * margin) * scale;
+        const btVector3 gap = (centre[a] - centre[b]).absolute();
+        if (gap.x() > reachAB || gap.y() > reachAB || gap.z() > reachAB) return;
       }
-      t.pairs.emplace_back(i, j);
+      t.pairs.emplace_back(static_cast<int>(a), static_cast<int>(b));
+    };
+    auto take = [&](int i, int j) {
+      if (i == kDiscIndex || j == kDiscIndex) {
+        const std::size_t item = static_cast<std::size_t>(i == kDiscIndex ? j : i);
+        if (itemOut[item] || home[item] != self) return;
+        for (std::size_t bead = beadBegin(item); bead < beadEnd(item); ++bead)
+          if (!outOfPlay[bead]) t.discBeads.push_back(static_cast<int>(bead));
+        return;
+      }
+      if (i > j) std::swap(i, j);
+      const std::size_t a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+      if (itemOut[a] || itemOut[b] || home[a] != self) return;
+      ++t.itemPairs;
+      if (group == 1)  // the item is the bead
+        beadPair(a, b);
+      else  // read out below, by item
+        t.itemPairList.emplace_back(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b));
     };
     if (t.sweepPairs) {
-      const int* beadOf = t.beadOfHandle.data();
+      const int* itemOf = t.itemOfHandle.data();
       t.sweepPairs->pairs.forEach(
-          [&](std::uint32_t a, std::uint32_t b) { take(beadOf[a], beadOf[b]); });
+          [&](std::uint32_t a, std::uint32_t b) { take(itemOf[a], itemOf[b]); });
     } else {
       const btBroadphasePairArray& pairs = bp->getOverlappingPairCache()->getOverlappingPairArray();
       for (int p = 0; p < pairs.size(); ++p)
         take(indexOf(pairs[p].m_pProxy0), indexOf(pairs[p].m_pProxy1));
+    }
+    // With groups, each item living here in turn (by increasing item, so that its beads and
+    // its partners' stay in cache): the pairs within it, then those with its partners. Only a
+    // bead whose box meets the other item's box can pair with one of its beads: each item's beads
+    // are first sifted against the other's box. Item a's beads all come before item b's.
+    if (group > 1) {
+      const std::size_t items = itemOut.size();
+      std::vector<std::uint32_t>& row = t.itemRow;
+      row.assign(items + 1, 0);
+      for (const auto& ab : t.itemPairList) ++row[ab.first + 1];
+      for (std::size_t a = 0; a < items; ++a) row[a + 1] += row[a];
+      std::vector<std::uint32_t>& partner = t.itemPartner;
+      partner.resize(t.itemPairList.size());
+      for (const auto& ab : t.itemPairList) partner[row[ab.first]++] = ab.second;
+      for (std::size_t a = items; a > 0; --a) row[a] = row[a - 1];
+      row[0] = 0;
+      releaseMemory(t.itemPairList);
+      std::uint32_t fromA[kMaxGroupSize], fromB[kMaxGroupSize];
+      for (const Tile::Member& m : t.members) {
+        const std::size_t a = m.item;
+        if (home[a] != self) continue;
+        const std::size_t end = beadEnd(a);
+        for (std::size_t u = beadBegin(a); u < end; ++u) {
+          if (outOfPlay[u]) continue;
+          for (std::size_t v = u + 1; v < end; ++v)
+            if (!outOfPlay[v]) beadPair(u, v);
+        }
+        for (std::uint32_t p = row[a]; p < row[a + 1]; ++p) {
+          const std::size_t b = partner[p];
+          const int inA = sift(a, b, margin, radius, fromA);
+          if (inA == 0) continue;
+          const int inB = sift(b, a, margin, radius, fromB);
+          for (int u = 0; u < inA; ++u)
+            for (int v = 0; v < inB; ++v) beadPair(fromA[u], fromB[v]);
+        }
+      }
     }
     t.lastPairs = t.pairs.size();
     t.lastDiscBeads = t.discBeads.size();
@@ -729,6 +859,16 @@ void BulletBroadphase::setTiles(int tiles) {
   impl_->recut = true;
 }
 
+void BulletBroadphase::setGroupSize(int beads) {
+  if (beads < 1 || beads > kMaxGroupSize)
+    throw std::invalid_argument("broadphase group size must be in [1, " +
+                                std::to_string(kMaxGroupSize) + "]");
+  if (beads != impl_->group) impl_->recut = true;
+  impl_->group = beads;
+}
+
+int BulletBroadphase::groupSize() const { return impl_->group; }
+
 void BulletBroadphase::setParallelFor(int threads, ParallelFor parallelFor) {
   impl_->threads = std::max(threads, 1);
   impl_->parallelFor = std::move(parallelFor);
@@ -741,20 +881,28 @@ void BulletBroadphase::releaseOutput() {
     releaseMemory(tile->pairs);
     releaseMemory(tile->discBeads);
     releaseMemory(tile->near);
+    releaseMemory(tile->itemRow);
+    releaseMemory(tile->itemPartner);
   }
   releaseMemory(m.centre);
   releaseMemory(m.home);
   releaseMemory(m.outOfPlay);
+  releaseMemory(m.itemMin);
+  releaseMemory(m.itemMax);
+  releaseMemory(m.itemOut);
 }
 
 std::size_t BulletBroadphase::outputBytes() const {
   const Impl& m = *impl_;
   std::size_t bytes = m.centre.capacity() * sizeof(btVector3) + m.home.capacity() * sizeof(int) +
-                      m.outOfPlay.capacity();
+                      m.outOfPlay.capacity() +
+                      (m.itemMin.capacity() + m.itemMax.capacity()) * sizeof(btVector3) +
+                      m.itemOut.capacity();
   for (const auto& tile : m.tiles)
     bytes += tile->pairs.capacity() * sizeof(std::pair<int, int>) +
              tile->discBeads.capacity() * sizeof(int) +
-             tile->near.capacity() * sizeof(std::uint32_t);
+             (tile->near.capacity() + tile->itemRow.capacity() + tile->itemPartner.capacity()) *
+                 sizeof(std::uint32_t);
   return bytes;
 }
 
@@ -762,22 +910,26 @@ int BulletBroadphase::tileCount() const { return static_cast<int>(impl_->tiles.s
 
 void BulletBroadphase::permute(const std::vector<int>& newOfOld) {
   Impl& m = *impl_;
+  if (m.group > 1) {  // the runs of beads change: every item is new
+    m.recut = true;
+    return;
+  }
   for (auto& tile : m.tiles) {
     std::vector<Tile::Member>& members = tile->members;
     std::vector<btBroadphaseProxy*> gone;
     std::size_t write = 0;
     for (const Tile::Member& b : members) {
-      if (b.bead >= newOfOld.size()) {  // not renumbered: gone
+      if (b.item >= newOfOld.size()) {  // not renumbered: gone
         gone.push_back(b.proxy);
         continue;
       }
-      const std::size_t k = static_cast<std::size_t>(newOfOld[b.bead]);
-      b.proxy->m_clientObject = Impl::beadTag(k);
+      const std::size_t k = static_cast<std::size_t>(newOfOld[b.item]);
+      b.proxy->m_clientObject = Impl::itemTag(k);
       members[write++] = {static_cast<std::uint32_t>(k), b.proxy};
     }
     members.resize(write);
     tile->removeProxies(gone, m.dispatcher);
-    std::sort(members.begin(), members.end(), Tile::byBead);
+    std::sort(members.begin(), members.end(), Tile::byItem);
   }
 }
 
@@ -822,27 +974,61 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
     mx.setMax(m.discMax);
   }
   m.centre.resize(n);
-  double radiusMax = 0.0;
-  int active = m.disc ? 1 : 0;
+  double boxMax = 0.0;  // the widest bead box in play (Bullet units)
   for (std::size_t i = 0; i < n; ++i) {
     if (out[i]) continue;
-    const btVector3 c = m.pointToBullet(position[i]);
-    m.centre[i] = c;
-    const double h = (radius[i] + margin) * m.scale;
-    mn.setMin(c - btVector3(h, h, h));
-    mx.setMax(c + btVector3(h, h, h));
-    radiusMax = std::max(radiusMax, radius[i]);
+    m.centre[i] = m.pointToBullet(position[i]);
+    boxMax = std::max(boxMax, 2.0 * (radius[i] + margin) * m.scale);
+  }
+  // The items: grouped again with the tiles (which hold them), or when one has spread past twice
+  // the group span since (its beads parted: the sweep and prune would pair it with a crowd);
+  // beads added since the last update are grouped at the end.
+  const double span = kGroupSpanInBoxes * boxMax;
+  const bool remake = !m.world || m.recut || m.itemStart.back() > n;
+  if (remake) m.recut = true;
+  m.groupBeads(remake ? 0 : m.itemStart.back(), radius, margin, span);
+  double halfMax = 0.0;
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::size_t items = m.itemStart.size() - 1;
+    m.itemMin.assign(items, btVector3(HUGE_VAL, HUGE_VAL, HUGE_VAL));
+    m.itemMax.assign(items, btVector3(-HUGE_VAL, -HUGE_VAL, -HUGE_VAL));
+    m.itemOut.assign(items, 1);
+    for (std::size_t item = 0; item < items; ++item)
+      for (std::size_t i = m.beadBegin(item); i < m.beadEnd(item); ++i) {
+        if (out[i]) continue;
+        const double h = (radius[i] + margin) * m.scale;
+        m.itemMin[item].setMin(m.centre[i] - btVector3(h, h, h));
+        m.itemMax[item].setMax(m.centre[i] + btVector3(h, h, h));
+        m.itemOut[item] = 0;
+      }
+    // Ghost reach: a pair of overlapping boxes, one of an item living in a tile, has both items
+    // in it (their centres are at most the sum of their half-sizes apart on each axis; with a
+    // rounding allowance); a ghost leaves a tile only past 1.5 times the reach.
+    halfMax = 0.0;
+    for (std::size_t i = 0; i < items; ++i) {
+      if (m.itemOut[i]) continue;
+      const btVector3 half = 0.5 * (m.itemMax[i] - m.itemMin[i]);
+      halfMax = std::max(halfMax, std::max(half.x(), std::max(half.y(), half.z())));
+    }
+    if (m.recut || m.group == 1 || !(halfMax > span)) break;
+    m.recut = true;  // an item spread past twice the span: all grouped again
+    ++stats_.regroups;
+    m.groupBeads(0, radius, margin, span);
+  }
+  int active = m.disc ? 1 : 0;
+  for (std::size_t i = 0; i < m.itemOut.size(); ++i) {
+    if (m.itemOut[i]) continue;
+    mn.setMin(m.itemMin[i]);
+    mx.setMax(m.itemMax[i]);
     ++active;
   }
-  // Ghost reach: a pair within r_i + r_j + 2 margin of a bead living in a tile has both beads in
-  // it (with a rounding allowance); a ghost leaves a tile only past 1.5 times the reach.
-  const double reach = 2.0 * (radiusMax + margin) * m.scale * (1.0 + 1e-9) + 1e-9;
+  const double reach = 2.0 * halfMax * (1.0 + 1e-9) + 1e-9;
   const double keep = 1.5 * reach;
   if (!m.world || m.recut || (active > 0 && !m.insideBounds(mn, mx)))
     m.makeWorld(mn, mx, reach, keep);
 
   for (int attempt = 0;; ++attempt) {
-    m.assignBeads(reach);
+    m.assignItems(reach);
     auto job = [&](int k) {
       m.updateTile(static_cast<std::size_t>(k), radius, margin, reach, keep, test, position);
     };
@@ -858,12 +1044,13 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
     m.makeWorld(mn, mx, reach, keep);
   }
 
-  std::size_t pan = 0, beadBead = 0, homes = 0, busiest = 0;
+  std::size_t pan = 0, beadBead = 0, homes = 0, busiest = 0, itemPairs = 0;
   for (const auto& t : m.tiles) {
     stats_.proxiesAdded += static_cast<long>(t->added);
     stats_.proxiesRemoved += static_cast<long>(t->removed);
     pan += t->discBeads.size();
     beadBead += t->beadBead;
+    itemPairs += t->itemPairs;
     homes += t->homes;
     busiest = std::max(busiest, t->homes);
   }
@@ -888,6 +1075,7 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
   }
   ++stats_.updates;
   stats_.cachePairs = beadBead;
+  stats_.groupPairs = itemPairs;
 }
 
 }  // namespace discsim

@@ -31,6 +31,13 @@
 //    gathered (each removal of any size costs a pass over the tile's edges), and the tiles are
 //    cut again when one of them outgrows its handles or the bed drifts across them. Tiles are
 //    updated in parallel.
+//  - Groups (setGroupSize): a proxy may stand for a run of g consecutive beads (the world keeps
+//    the bead arrays sorted along a space-filling curve, so a run is a compact clump), its box
+//    the union of their boxes. Bead pairs are then read out of each overlapping pair of groups
+//    (and within each group) by the bead-box or sphere test: the same pairs as with a proxy per
+//    bead, since two overlapping bead boxes lie in overlapping group boxes. The sweep and prune
+//    then sorts g times fewer edges along axes g times less crowded, and its edge swaps, the
+//    bulk of a build in a large bed, fall accordingly.
 #pragma once
 
 #include <Eigen/Core>
@@ -58,9 +65,11 @@ enum class PairTest { Boxes, Spheres };
 
 struct BroadphaseStats {
   long updates = 0;            ///< pair-cache refreshes so far
-  std::size_t cachePairs = 0;  ///< bead-bead pairs in Bullet's cache at the last update
+  std::size_t cachePairs = 0;  ///< bead pairs read out of Bullet's cache at the last update
   long proxiesAdded = 0;       ///< bead proxies put into the tiles so far (ghosts included)
   long proxiesRemoved = 0;     ///< and taken out (ghosts leaving, beads retired)
+  std::size_t groupPairs = 0;  ///< pairs of proxies read out at the last update (groups: of groups)
+  long regroups = 0;           ///< times the beads were grouped again because a group had spread
 };
 
 class BulletBroadphase {
@@ -116,12 +125,19 @@ class BulletBroadphase {
   /// thread count and one per kBeadsPerTile beads. Beds too small for the grid get fewer tiles.
   /// The dynamic tree always has one. Takes effect at the next update.
   void setTiles(int tiles);
+  /// Beads per proxy (1 .. kMaxGroupSize): a proxy per run of this many consecutive beads. The
+  /// pairs returned do not depend on it. Takes effect at the next update (the tiles are made
+  /// again).
+  void setGroupSize(int beads);
+  int groupSize() const;
+  static constexpr int kMaxGroupSize = 64;
   /// How tiles are updated in parallel, on `threads` threads (by default one after another).
   void setParallelFor(int threads, ParallelFor parallelFor);
   /// Tiles in use (0 before the first update).
   int tileCount() const;
 
-  /// Renumbers the beads (bead i becomes newOfOld[i]); their proxies stay where they are.
+  /// Renumbers the beads (bead i becomes newOfOld[i]); their proxies stay where they are (with
+  /// groups, whose runs of beads change, the tiles are made again at the next update).
   void permute(const std::vector<int>& newOfOld);
 
   const BroadphaseStats& stats() const { return stats_; }

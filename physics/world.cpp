@@ -38,6 +38,7 @@ World::World(const MaterialSet& materials, const WorldSettings& settings)
     throw std::invalid_argument("force block levels must be in [0, 7]");
   if (settings_.reorderInterval < 0) throw std::invalid_argument("reorder interval must be >= 0");
   broadphase_->setTiles(settings_.broadphaseTiles);
+  broadphase_->setGroupSize(settings_.broadphaseGroup);
   broadphase_->setParallelFor(pool_->size(),
                               [this](int count, const std::function<void(int)>& body) {
                                 // Tile k on thread k mod T, so that each tile's sweep and prune

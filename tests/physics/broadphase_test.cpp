@@ -308,6 +308,125 @@ TEST(Broadphase, TilesFindExactlyThePairsOfOneSweepAndPrune) {
   }
 }
 
+// A proxy may stand for a run of consecutive beads (setGroupSize): the pairs are read out of each
+// overlapping pair of groups and within each group, by the same sphere test. Over rounds of
+// moves, beads retired and added, a renumbering (which leaves the runs scattered, so the groups
+// are made again, cut short by the group span), a drift across the tiles and a bead thrown far
+// from its group (which has the beads grouped again), every group size and tiling returns
+// exactly brute force's pairs, pairs every bead the one-bead proxies pair with the pan (and only
+// beads of groups that meet it), and the box test returns pairs whose boxes overlap, every sphere
+// pair among them. Bullet sees fewer than half the proxy pairs with groups of 8 (2.5-4 times
+// fewer when written; the lattice order makes runs of 8 lines of beads, not clumps).
+TEST(Broadphase, GroupsOfBeadsFindExactlyThePairsOfAProxyPerBead) {
+  Packing p = densePacking(41);
+  for (auto& x : p.position) x.x() *= 2.0;  // a slab 144 mm long, 72 mm wide and high
+  const double margin = 1e-3;
+  DiscSpec spec;  // a pan that holds most of the beads, not all
+  spec.radius = 0.05;
+  spec.depth = 0.05;
+  spec.inclination = 0.6;
+  spec.origin = Eigen::Vector3d(0.07, 0.036, -0.01);
+  ThreadPool pool(2);
+  auto parallel = [&](int count, const std::function<void(int)>& body) {
+    pool.run([&](int t) {
+      for (int k = t; k < count; k += 2) body(k);
+    });
+  };
+  struct Variant {
+    int group, tiles;
+  };
+  const std::vector<Variant> variants{{1, 1}, {8, 1}, {8, 4}, {3, 2}, {64, 1}};
+  std::vector<std::unique_ptr<BulletBroadphase>> bps;
+  for (const Variant& v : variants) {
+    bps.push_back(std::make_unique<BulletBroadphase>());
+    bps.back()->setDisc(spec);
+    bps.back()->setTiles(v.tiles);
+    bps.back()->setGroupSize(v.group);
+    EXPECT_EQ(bps.back()->groupSize(), v.group);
+    if (v.tiles == 4) bps.back()->setParallelFor(2, parallel);
+  }
+  // The packing's own order is a lattice sweep, as compact in runs as the World's spatial order.
+  std::vector<std::uint8_t> lost(p.position.size(), 0);
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> move(-1.5e-3, 1.5e-3);
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> discBeads;
+  for (int round = 0; round < 12; ++round) {
+    if (round == 3)
+      for (std::size_t i = 0; i < lost.size(); i += 20) lost[i] = 1;
+    if (round == 5) addSpreadBeads(p, lost, 43, 10);  // 200 beads added
+    if (round == 7) {                                 // renumbered at random
+      std::vector<int> newOfOld(p.position.size());
+      std::iota(newOfOld.begin(), newOfOld.end(), 0);
+      std::shuffle(newOfOld.begin(), newOfOld.end(), rng);
+      Packing q = p;
+      std::vector<std::uint8_t> l = lost;
+      for (std::size_t i = 0; i < newOfOld.size(); ++i) {
+        const std::size_t k = static_cast<std::size_t>(newOfOld[i]);
+        q.position[k] = p.position[i];
+        q.radius[k] = p.radius[i];
+        l[k] = lost[i];
+      }
+      p = q;
+      lost = l;
+      for (auto& bp : bps) bp->permute(newOfOld);
+    }
+    if (round == 9)  // the cloud drifts a quarter of its length: the tiles are cut again
+      for (auto& x : p.position) x.x() += 0.036;
+    if (round == 2) p.position[100].z() += 0.08;  // thrown 80 mm up from its group
+    for (auto& x : p.position) x += Eigen::Vector3d(move(rng), move(rng), move(rng));
+
+    const PairSet want = pairsInPlay(p, lost, margin);
+    std::set<int> panOfOne;
+    std::size_t proxyPairsOfOne = 0;
+    for (std::size_t k = 0; k < bps.size(); ++k) {
+      const Variant& v = variants[k];
+      const long regroupsBefore = bps[k]->stats().regroups;
+      bps[k]->update(p.position, p.radius, lost, margin, pairs, discBeads, PairTest::Spheres);
+      const PairSet got(pairs.begin(), pairs.end());
+      EXPECT_EQ(got.size(), pairs.size()) << v.group << " a proxy, round " << round;
+      EXPECT_EQ(got, want) << v.group << " a proxy, round " << round;
+      EXPECT_EQ(bps[k]->tileCount(), v.tiles);
+      // Thrown 80 mm, the bead's group spans more than twice 3 boxes of 8.3 mm: regrouped.
+      const long regroups = bps[k]->stats().regroups - regroupsBefore;
+      EXPECT_EQ(regroups, round == 2 && v.group > 1 ? 1 : 0) << v.group << ", round " << round;
+      std::vector<int> sortedDisc = discBeads;
+      std::sort(sortedDisc.begin(), sortedDisc.end());
+      EXPECT_TRUE(std::adjacent_find(sortedDisc.begin(), sortedDisc.end()) == sortedDisc.end());
+      const std::set<int> disc(sortedDisc.begin(), sortedDisc.end());
+      for (int i : disc) EXPECT_FALSE(lost[static_cast<std::size_t>(i)]);
+      if (k == 0) {
+        panOfOne = disc;
+        proxyPairsOfOne = bps[k]->stats().groupPairs;
+        EXPECT_GT(disc.size(), 100u);
+        EXPECT_LT(disc.size(), p.position.size() - 100);
+      }
+      for (int i : panOfOne) EXPECT_TRUE(disc.count(i)) << v.group << " a proxy, bead " << i;
+      // Groups pair the pan with a few more beads (those sharing a group with a bead that meets
+      // its box), not with the whole slab.
+      EXPECT_LT(disc.size(), panOfOne.size() + p.position.size() / 5);
+      if (v.group == 8 && round < 7) {
+        EXPECT_LT(2 * bps[k]->stats().groupPairs, proxyPairsOfOne);
+      }
+    }
+    // The box test: pairs whose boxes (centre +- (r + margin)) overlap, every sphere pair among
+    // them (the group of 8, against the one-bead proxies' Bullet answer).
+    bps[1]->update(p.position, p.radius, lost, margin, pairs, discBeads, PairTest::Boxes);
+    const PairSet boxes(pairs.begin(), pairs.end());
+    EXPECT_EQ(boxes.size(), pairs.size());
+    EXPECT_EQ(missing(want, boxes), 0u) << "round " << round;
+    EXPECT_GT(boxes.size(), want.size());
+    for (const auto& [i, j] : boxes) {
+      const std::size_t a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+      const double reach = p.radius[a] + p.radius[b] + 2.0 * margin;
+      ASSERT_LE((p.position[a] - p.position[b]).cwiseAbs().maxCoeff(), reach * (1.0 + 1e-9));
+    }
+    bps[0]->update(p.position, p.radius, lost, margin, pairs, discBeads, PairTest::Boxes);
+    EXPECT_EQ(missing(boxes, PairSet(pairs.begin(), pairs.end())), 0u) << "round " << round;
+    EXPECT_GT(want.size(), 2000u);
+  }
+}
+
 // Ghosts come and go at every build of a tiled bed (broadphase_bullet.h), and the sweep and
 // prune takes them in and gives them back in batches (addBulk, removeBulk: one pass over each
 // axis), the ghosts past the keep distance a few dozen at a time. Over rounds of moves of up to
@@ -405,6 +524,40 @@ TEST(Broadphase, PairsFoundInThePanFrameGiveTheLabFrameTrajectory) {
   EXPECT_EQ(automatic.hash, lab.hash);
   EXPECT_EQ(automatic.diag.listBuilds, lab.diag.listBuilds);
   EXPECT_EQ(automatic.diag.candidatePairsPerBead, lab.diag.candidatePairsPerBead);
+}
+
+// Groups of beads per proxy find the same pairs, so a disc run with groups of 8 follows the run
+// with a proxy per bead bit for bit (the beads re-sorted in space as the disc cases do, the
+// groups made again with each re-sort), with far fewer pairs in Bullet's cache.
+TEST(Broadphase, GroupsOfBeadsGiveTheTrajectoryOfAProxyPerBead) {
+  struct Run {
+    std::uint64_t hash;
+    StepDiagnostics diag;
+    BroadphaseStats stats;
+  };
+  auto run = [](int group, int tiles) {
+    DiscCase c;
+    c.fillFraction = 0.012;  // ~1 000 beads
+    c.disc.inclination = 0.9;
+    c.world.broadphaseGroup = group;
+    c.world.broadphaseTiles = tiles;
+    auto world = makeDiscWorld(c);
+    world->advance(0.05);
+    world->disc()->setAngularSpeed(4.0);
+    world->advance(0.1);
+    return Run{stateHash(world->particles()), world->diagnostics(), world->broadphaseStats()};
+  };
+  const Run one = run(1, 1);
+  const Run eight = run(8, 1);
+  const Run eightTiled = run(8, 2);
+  EXPECT_GT(one.diag.contactsPP, 500);
+  EXPECT_GT(one.diag.listBuilds, 5);
+  EXPECT_GT(one.diag.reorders, 1);
+  EXPECT_EQ(eight.hash, one.hash);
+  EXPECT_EQ(eightTiled.hash, one.hash);
+  EXPECT_EQ(eight.diag.listBuilds, one.diag.listBuilds);
+  EXPECT_EQ(eight.diag.candidatePairsPerBead, one.diag.candidatePairsPerBead);
+  EXPECT_LT(3 * eight.stats.groupPairs, one.stats.groupPairs);
 }
 
 // Auto's choice follows the beads: free beads in zero gravity, far apart, either flying along
