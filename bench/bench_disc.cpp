@@ -185,6 +185,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> broadphases{"sap"};
   std::vector<int> threadCounts{1};
   std::vector<int> tileCounts{0};
+  std::vector<int> groupSizes{discsim::WorldSettings{}.broadphaseGroup};
   std::vector<std::string> verlets{"relative"};
   std::string rolling = "edem";
   int reps = 5;
@@ -227,6 +228,12 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::Range(0, discsim::BulletBroadphase::kMaxTiles))
       ->capture_default_str();
+  app.add_option("--group", groupSizes,
+                 "beads per sweep-and-prune proxy (list; the pairs found are the same); the bp "
+                 "column shows it after the tiles, as sap:1x32@lab/0")
+      ->delimiter(',')
+      ->check(CLI::Range(1, discsim::BulletBroadphase::kMaxGroupSize))
+      ->capture_default_str();
   app.add_option("--rolling", rolling, "rolling friction model: edem, cdt, epsd2")
       ->check(CLI::IsMember({"edem", "cdt", "epsd2"}))
       ->capture_default_str();
@@ -247,43 +254,46 @@ int main(int argc, char** argv) {
       for (const std::string& b : broadphases)
         for (const std::string& verlet : verlets)
           for (int tiles : tileCounts)
-            for (int t : threadCounts) {
-              Variant v;
-              v.fd = fd;
-              v.skin = skin;
-              v.broadphase = b;
-              v.verlet = verlet;
-              v.threads = t;
-              discsim::CaseConfig config;
-              config.set("run.fill_degree_percent", discsim::CaseValue(fd));
-              config.set("run.inclination_deg", discsim::CaseValue(ai));
-              config.set("run.speed_rpm", discsim::CaseValue(rs));
-              config.set("run.time_step_s", discsim::CaseValue(dt));
-              config.set("run.rolling_model", discsim::CaseValue(rolling));
-              v.c = config.toDiscCase();
-              v.c.world.skin = skin;
-              v.c.world.broadphase = b.rfind("sap", 0) == 0 ? discsim::BroadphaseKind::SweepAndPrune
-                                                            : discsim::BroadphaseKind::DynamicTree;
-              v.c.world.broadphaseFrame =
-                  b.find("-lab") != std::string::npos   ? discsim::BroadphaseFrame::Lab
-                  : b.find("-pan") != std::string::npos ? discsim::BroadphaseFrame::Pan
-                                                        : discsim::BroadphaseFrame::Auto;
-              v.c.world.threads = t;
-              v.c.world.verletCriterion = verlet == "half-skin"
-                                              ? discsim::VerletCriterion::HalfSkin
-                                              : discsim::VerletCriterion::RelativeDisplacement;
-              v.c.world.broadphaseTiles = tiles;
-              v.c.world.keepBuildArraysBelow = static_cast<std::size_t>(keepArraysBelow);
-              std::fprintf(stderr,
-                           "preparing FD %.2f %% skin %.2f mm %s tiles %d, %d thread(s)...\n", fd,
-                           skin * 1e3, b.c_str(), tiles, t);
-              v.world = discsim::makeDiscWorld(v.c);
-              discsim::settleBed(*v.world, v.c);
-              v.world->disc()->setAngularSpeed(v.c.spinSpeed);
-              v.world->advance(warmup);
-              v.health = std::make_unique<discsim::HealthCheck>(*v.world, v.c.spinSpeed);
-              variants.push_back(std::move(v));
-            }
+            for (int group : groupSizes)
+              for (int t : threadCounts) {
+                Variant v;
+                v.fd = fd;
+                v.skin = skin;
+                v.broadphase = b;
+                v.verlet = verlet;
+                v.threads = t;
+                discsim::CaseConfig config;
+                config.set("run.fill_degree_percent", discsim::CaseValue(fd));
+                config.set("run.inclination_deg", discsim::CaseValue(ai));
+                config.set("run.speed_rpm", discsim::CaseValue(rs));
+                config.set("run.time_step_s", discsim::CaseValue(dt));
+                config.set("run.rolling_model", discsim::CaseValue(rolling));
+                v.c = config.toDiscCase();
+                v.c.world.skin = skin;
+                v.c.world.broadphase = b.rfind("sap", 0) == 0
+                                           ? discsim::BroadphaseKind::SweepAndPrune
+                                           : discsim::BroadphaseKind::DynamicTree;
+                v.c.world.broadphaseFrame =
+                    b.find("-lab") != std::string::npos   ? discsim::BroadphaseFrame::Lab
+                    : b.find("-pan") != std::string::npos ? discsim::BroadphaseFrame::Pan
+                                                          : discsim::BroadphaseFrame::Auto;
+                v.c.world.threads = t;
+                v.c.world.verletCriterion = verlet == "half-skin"
+                                                ? discsim::VerletCriterion::HalfSkin
+                                                : discsim::VerletCriterion::RelativeDisplacement;
+                v.c.world.broadphaseTiles = tiles;
+                v.c.world.broadphaseGroup = group;
+                v.c.world.keepBuildArraysBelow = static_cast<std::size_t>(keepArraysBelow);
+                std::fprintf(stderr,
+                             "preparing FD %.2f %% skin %.2f mm %s tiles %d, %d thread(s)...\n", fd,
+                             skin * 1e3, b.c_str(), tiles, t);
+                v.world = discsim::makeDiscWorld(v.c);
+                discsim::settleBed(*v.world, v.c);
+                v.world->disc()->setAngularSpeed(v.c.spinSpeed);
+                v.world->advance(warmup);
+                v.health = std::make_unique<discsim::HealthCheck>(*v.world, v.c.spinSpeed);
+                variants.push_back(std::move(v));
+              }
 
   if (probeCores) printCoreProbe("before");
   const long stepsPerRound = std::max(1L, std::lround(measure / dt / reps));
@@ -328,7 +338,8 @@ int main(int argc, char** argv) {
         "%10.2f "
         "%8.2f %18llx\n",
         v.fd, n, v.skin * 1e3,
-        (v.broadphase + ":" + std::to_string(v.world->broadphaseTiles()) + "@" +
+        (v.broadphase + ":" + std::to_string(v.world->broadphaseTiles()) + "x" +
+         std::to_string(v.c.world.broadphaseGroup) + "@" +
          (v.world->broadphaseFrame().pan ? "pan" : "lab") + "/" +
          std::to_string(v.world->broadphaseFrame().switches))
             .c_str(),

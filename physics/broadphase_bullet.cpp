@@ -26,7 +26,7 @@ constexpr std::size_t kGhostsRemovedTogether = 32;
 constexpr double kReach = 1e4;
 /// A group's box spans at most this many of the widest bead's boxes on each axis when made
 /// (the beads of a run that would stretch it further start a new group).
-constexpr double kGroupSpanInBoxes = 3.0;
+constexpr double kGroupSpanInBoxes = 4.0;
 
 /// The sweep and prune's record of overlapping boxes: Bullet's pair-cache interface over a
 /// PairSet of handle ids (pair_set.h), about a third of the memory of Bullet's hashed cache.

@@ -86,10 +86,11 @@ struct WorldSettings {
   /// thread count and one per BulletBroadphase::kBeadsPerTile beads. The pairs, and so the
   /// results, do not depend on it.
   int broadphaseTiles = 0;
-  /// Beads per sweep-and-prune proxy (BulletBroadphase::setGroupSize): a proxy per run of this
-  /// many consecutive beads, which the reordering keeps compact. The pairs, and so the results,
-  /// do not depend on it.
-  int broadphaseGroup = 1;
+  /// Beads per sweep-and-prune proxy, at most (BulletBroadphase::setGroupSize): a proxy per run
+  /// of up to this many consecutive beads, which the reordering keeps compact. The pairs, and so
+  /// the results, do not depend on it. 32 measured best with 16 and 64 at 100 000 beads
+  /// (bench_scaling --group); 1 is a proxy per bead.
+  int broadphaseGroup = 32;
   int threads = 1;  ///< worker threads for forces and integration (results do not depend on it)
   /// 2^forceBlockLevels spatial blocks fix each bead's force summation order (force_blocks.h);
   /// the results depend on it (in the last bits), not on `threads`. Teams larger than the block

@@ -387,7 +387,7 @@ TEST(Broadphase, GroupsOfBeadsFindExactlyThePairsOfAProxyPerBead) {
       EXPECT_EQ(got.size(), pairs.size()) << v.group << " a proxy, round " << round;
       EXPECT_EQ(got, want) << v.group << " a proxy, round " << round;
       EXPECT_EQ(bps[k]->tileCount(), v.tiles);
-      // Thrown 80 mm, the bead's group spans more than twice 3 boxes of 8.3 mm: regrouped.
+      // Thrown 80 mm, the bead's group spans more than twice 4 boxes of 8.3 mm: regrouped.
       const long regroups = bps[k]->stats().regroups - regroupsBefore;
       EXPECT_EQ(regroups, round == 2 && v.group > 1 ? 1 : 0) << v.group << ", round " << round;
       std::vector<int> sortedDisc = discBeads;
@@ -550,11 +550,13 @@ TEST(Broadphase, GroupsOfBeadsGiveTheTrajectoryOfAProxyPerBead) {
   const Run one = run(1, 1);
   const Run eight = run(8, 1);
   const Run eightTiled = run(8, 2);
+  const Run byDefault = run(WorldSettings{}.broadphaseGroup, 0);
   EXPECT_GT(one.diag.contactsPP, 500);
   EXPECT_GT(one.diag.listBuilds, 5);
   EXPECT_GT(one.diag.reorders, 1);
   EXPECT_EQ(eight.hash, one.hash);
   EXPECT_EQ(eightTiled.hash, one.hash);
+  EXPECT_EQ(byDefault.hash, one.hash);
   EXPECT_EQ(eight.diag.listBuilds, one.diag.listBuilds);
   EXPECT_EQ(eight.diag.candidatePairsPerBead, one.diag.candidatePairsPerBead);
   EXPECT_LT(3 * eight.stats.groupPairs, one.stats.groupPairs);
@@ -568,6 +570,7 @@ TEST(Broadphase, AutoFrameIsTheOneTheBeadsMoveLessIn) {
   const MaterialSet ms = studyMeasuredSet();
   WorldSettings s;
   s.gravity.setZero();
+  s.broadphaseGroup = 1;  // a proxy per bead: the proxies added at a change of frame are the beads
   DiscSpec spec;
   spec.angularSpeed = 4.0;  // rad/s
   auto makeWorld = [&](bool withThePan) {

@@ -21,10 +21,12 @@ struct Outcome {
 };
 
 Outcome runWith(int threads, rolling::Model model, int blockLevels = 1, int tiles = 0,
-                std::size_t keepArraysBelow = WorldSettings{}.keepBuildArraysBelow) {
+                std::size_t keepArraysBelow = WorldSettings{}.keepBuildArraysBelow,
+                int group = WorldSettings{}.broadphaseGroup) {
   DiscCase c;
   c.world.keepBuildArraysBelow = keepArraysBelow;
   c.world.broadphaseTiles = tiles;
+  c.world.broadphaseGroup = group;
   c.world.forceBlockLevels = blockLevels;
   c.fillFraction = 0.012;  // ~1 000 beads: several chunks of work per loop
   c.disc.inclination = 0.9;
@@ -65,11 +67,14 @@ TEST(Threads, FourBlocksGiveTheSameBitsOnOneTwoAndThreeThreads) {
 }
 
 // The sweep-and-prune tiles (one per thread by default) find the same pairs however many there
-// are, so the tile count leaves the trajectory's bits alone too.
+// are, so the tile count leaves the trajectory's bits alone too. With a proxy per bead (groups
+// widen the tiles' ghost bands, and this bed is too small for 3 or 4 tiles of them), and with the
+// default groups on a tile per thread.
 TEST(Threads, BroadphaseTilesGiveTheSameBits) {
-  const Outcome one = runWith(1, rolling::Model::Edem, 1, 1);
-  const Outcome three = runWith(1, rolling::Model::Edem, 1, 3);
-  const Outcome four = runWith(2, rolling::Model::Edem, 1, 4);
+  const std::size_t keep = WorldSettings{}.keepBuildArraysBelow;
+  const Outcome one = runWith(1, rolling::Model::Edem, 1, 1, keep, 1);
+  const Outcome three = runWith(1, rolling::Model::Edem, 1, 3, keep, 1);
+  const Outcome four = runWith(2, rolling::Model::Edem, 1, 4, keep, 1);
   const Outcome perThread = runWith(2, rolling::Model::Edem);
   EXPECT_EQ(one.tiles, 1);
   EXPECT_EQ(three.tiles, 3);
