@@ -1206,8 +1206,10 @@ void World::computeForces() {
             const std::size_t j = static_cast<std::size_t>(partner[k]);
             const double sumRadii = ri + radius[j];
             const double ddx = xi - x[3 * j], ddy = yi - x[3 * j + 1], ddz = zi - x[3 * j + 2];
-            // The same sum as Eigen's squaredNorm: (x^2 + y^2) + z^2.
-            const bool apart = ddx * ddx + ddy * ddy + ddz * ddz >= sumRadii * sumRadii;
+            // The same sum as Eigen's squaredNorm: (x^2 + y^2) + z^2. A bead whose position is
+            // not finite (a blow-up, retired at the end of the step) touches nothing, so that it
+            // does not poison its partners' forces.
+            const bool apart = !(ddx * ddx + ddy * ddy + ddz * ddz < sumRadii * sumRadii);
             outPair[touching] = k;
             outRow[touching] = static_cast<int>(i);
             touching += apart ? 0 : 1;

@@ -69,7 +69,7 @@ struct BroadphaseFrameChoice {
 struct WorldSettings {
   double timeStep = 4.0e-5;                  ///< dt (unit: s)
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< (unit: m/s^2)
-  double skin = 2.0e-3;                      ///< Verlet skin (unit: m)
+  double skin = 3.0e-3;                      ///< Verlet skin (unit: m)
   VerletCriterion verletCriterion = VerletCriterion::RelativeDisplacement;
   rolling::Model rollingModel = rolling::Model::Edem;
   double broadphaseScale = 100.0;  ///< Bullet units per metre

@@ -571,6 +571,7 @@ TEST(Broadphase, AutoFrameIsTheOneTheBeadsMoveLessIn) {
   WorldSettings s;
   s.gravity.setZero();
   s.broadphaseGroup = 1;  // a proxy per bead: the proxies added at a change of frame are the beads
+  s.skin = 2e-3;          // builds every few steps of these beads' flight
   DiscSpec spec;
   spec.angularSpeed = 4.0;  // rad/s
   auto makeWorld = [&](bool withThePan) {
@@ -641,6 +642,8 @@ TEST(Broadphase, VerletListHoldsEveryContactUntilBeadsMoveHalfTheSkin) {
   MaterialSet ms = studyMeasuredSet();
   WorldSettings s;
   s.verletCriterion = VerletCriterion::HalfSkin;  // (the relative one: displacement_cells_test)
+  s.skin = 2e-3;          // the packing's second shell lies beyond r_i + r_j + 2 mm (densePacking)
+  s.broadphaseGroup = 1;  // a proxy per bead: the raw count below is Bullet's box pairs
   s.gravity.setZero();
   s.timeStep = 2.0e-5;  // the smallest beads (0.9 R) need dt <= t_c/20 = 3.9e-5 s
   World w(ms, s);

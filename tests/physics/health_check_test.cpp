@@ -68,6 +68,29 @@ TEST(HealthCheck, InjectedNaNIsReportedWithItsBead) {
   EXPECT_NE(r.message.find("time step"), std::string::npos) << r.message;
 }
 
+// A bead whose state turns non-finite is retired at the end of the step; meanwhile its distance
+// to a partner it was pressed against is NaN, which must not count as a contact (the partner's
+// force would turn NaN too, and the blow-up would spread through the bed).
+TEST(HealthCheck, NonFiniteBeadDoesNotPoisonItsPartner) {
+  const MaterialSet ms = studyMeasuredSet();
+  WorldSettings s;
+  s.gravity.setZero();
+  World w(ms, s);
+  const double r = 3.175e-3;
+  w.particles().add(Eigen::Vector3d(0.0, 0.0, 0.0), r, ms.particle.density);
+  w.particles().add(Eigen::Vector3d(1.99 * r, 0.0, 0.0), r, ms.particle.density);
+  w.step();
+  ASSERT_EQ(w.diagnostics().contactsPP, 1);  // pressed together
+  w.particles().velocity[0].x() = std::numeric_limits<double>::quiet_NaN();
+  for (int k = 0; k < 3; ++k) w.step();
+  EXPECT_EQ(w.diagnostics().nonFinite, 1);
+  EXPECT_TRUE(w.particles().lost[0]);
+  EXPECT_FALSE(w.particles().lost[1]);
+  EXPECT_TRUE(w.particles().position[1].allFinite());
+  EXPECT_TRUE(w.particles().velocity[1].allFinite());
+  EXPECT_GT(w.particles().velocity[1].x(), 0.0);  // pushed away before the blow-up
+}
+
 TEST(HealthCheck, BeadThroughTheBaseIsAnEscapeNotALoss) {
   auto w = smallWorld();
   HealthCheck check(*w, 2.0);
