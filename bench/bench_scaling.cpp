@@ -244,7 +244,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--tiles", tiles,
                  "sweep-and-prune tiles (0 = the default: the larger of the thread count and one "
-                 "per 6 000 beads)")
+                 "per 6 000 proxies)")
       ->check(CLI::Range(0, discsim::BulletBroadphase::kMaxTiles))
       ->capture_default_str();
   app.add_option("--group", group,

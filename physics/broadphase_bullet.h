@@ -77,7 +77,8 @@ class BulletBroadphase {
   /// Runs body(k) for k = 0 .. count - 1, in any order and on any threads.
   using ParallelFor = std::function<void(int count, const std::function<void(int)>& body)>;
   static constexpr int kMaxTiles = 64;
-  /// With tiles = 0, a tile per this many beads (measured with bench_scaling --tiles).
+  /// With tiles = 0, a tile per this many proxies (beads, or groups: measured with a proxy per
+  /// bead, bench_scaling --tiles).
   static constexpr std::size_t kBeadsPerTile = 6000;
 
   /// scale: Bullet units per metre.
@@ -122,7 +123,7 @@ class BulletBroadphase {
   std::size_t outputBytes() const;
 
   /// The sweep and prune's tile count: 1 .. kMaxTiles, or 0 (the default) for the larger of the
-  /// thread count and one per kBeadsPerTile beads. Beds too small for the grid get fewer tiles.
+  /// thread count and one per kBeadsPerTile proxies. Beds too small for the grid get fewer tiles.
   /// The dynamic tree always has one. Takes effect at the next update.
   void setTiles(int tiles);
   /// Beads per proxy (1 .. kMaxGroupSize): a proxy per run of this many consecutive beads. The

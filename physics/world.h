@@ -83,7 +83,7 @@ struct WorldSettings {
   /// current one's for kFrameSwitchBuilds builds in a row (the tiles are then made again).
   BroadphaseFrame broadphaseFrame = BroadphaseFrame::Auto;
   /// Sweep-and-prune tiles, updated in parallel (broadphase_bullet.h); 0 = the larger of the
-  /// thread count and one per BulletBroadphase::kBeadsPerTile beads. The pairs, and so the
+  /// thread count and one per BulletBroadphase::kBeadsPerTile proxies. The pairs, and so the
   /// results, do not depend on it.
   int broadphaseTiles = 0;
   /// Beads per sweep-and-prune proxy, at most (BulletBroadphase::setGroupSize): a proxy per run
