@@ -360,6 +360,20 @@ struct BulletBroadphase::Impl {
   std::size_t beadBegin(std::size_t g) const { return itemStart[g]; }
   std::size_t beadEnd(std::size_t g) const { return itemStart[g + 1]; }
 
+  /// An empty box (lo > hi on every axis: a union with it is the other box).
+  static void emptyBox(btVector3& lo, btVector3& hi) {
+    lo = btVector3(HUGE_VAL, HUGE_VAL, HUGE_VAL);
+    hi = -lo;
+  }
+  /// Bead i's box this update, centre +- (radius + margin) (Bullet units); empty out of play.
+  void beadBox(std::size_t i, const std::vector<double>& radius, double margin, btVector3& lo,
+               btVector3& hi) const {
+    if (outOfPlay[i]) return emptyBox(lo, hi);
+    const double h = (radius[i] + margin) * scale;
+    lo = centre[i] - btVector3(h, h, h);
+    hi = centre[i] + btVector3(h, h, h);
+  }
+
   /// Groups beads from `first` on (the items before them kept), by this update's centres: an item
   /// ends after `group` beads, or before a bead in play whose box would take the item's box past
   /// `span` (Bullet units) on an axis. Beads out of play join the run without widening it.
@@ -369,28 +383,23 @@ struct BulletBroadphase::Impl {
     itemStart.resize(static_cast<std::size_t>(
         std::upper_bound(itemStart.begin(), itemStart.end(), first) - itemStart.begin()));
     if (itemStart.back() != first) itemStart.push_back(static_cast<std::uint32_t>(first));
-    btVector3 lo(HUGE_VAL, HUGE_VAL, HUGE_VAL), hi(-HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
+    btVector3 lo, hi;  // the current item's box
+    emptyBox(lo, hi);
     std::size_t start = first;
     for (std::size_t i = first; i < n; ++i) {
-      bool cut = i - start == static_cast<std::size_t>(group);
+      btVector3 beadLo, beadHi;
+      beadBox(i, radius, margin, beadLo, beadHi);
       btVector3 boxLo = lo, boxHi = hi;
-      if (!outOfPlay[i]) {
-        const double h = (radius[i] + margin) * scale;
-        boxLo.setMin(centre[i] - btVector3(h, h, h));
-        boxHi.setMax(centre[i] + btVector3(h, h, h));
-        const btVector3 extent = boxHi - boxLo;
-        cut = cut || extent.x() > span || extent.y() > span || extent.z() > span;
-      }
-      if (cut && i > start) {
+      boxLo.setMin(beadLo);
+      boxHi.setMax(beadHi);
+      const btVector3 extent = boxHi - boxLo;
+      const bool tooWide =
+          !outOfPlay[i] && (extent.x() > span || extent.y() > span || extent.z() > span);
+      if ((i - start == static_cast<std::size_t>(group) || tooWide) && i > start) {
         itemStart.push_back(static_cast<std::uint32_t>(i));
         start = i;
-        boxLo = btVector3(HUGE_VAL, HUGE_VAL, HUGE_VAL);
-        boxHi = -boxLo;
-        if (!outOfPlay[i]) {
-          const double h = (radius[i] + margin) * scale;
-          boxLo = centre[i] - btVector3(h, h, h);
-          boxHi = centre[i] + btVector3(h, h, h);
-        }
+        boxLo = beadLo;
+        boxHi = beadHi;
       }
       lo = boxLo;
       hi = boxHi;
@@ -783,7 +792,6 @@ struct BulletBroadphase::Impl {
       for (const auto& ab : t.itemPairList) partner[row[ab.first]++] = ab.second;
       for (std::size_t a = items; a > 0; --a) row[a] = row[a - 1];
       row[0] = 0;
-      releaseMemory(t.itemPairList);
       std::uint32_t fromA[kMaxGroupSize], fromB[kMaxGroupSize];
       for (const Tile::Member& m : t.members) {
         const std::size_t a = m.item;
@@ -881,6 +889,7 @@ void BulletBroadphase::releaseOutput() {
     releaseMemory(tile->pairs);
     releaseMemory(tile->discBeads);
     releaseMemory(tile->near);
+    releaseMemory(tile->itemPairList);
     releaseMemory(tile->itemRow);
     releaseMemory(tile->itemPartner);
   }
@@ -902,7 +911,8 @@ std::size_t BulletBroadphase::outputBytes() const {
     bytes += tile->pairs.capacity() * sizeof(std::pair<int, int>) +
              tile->discBeads.capacity() * sizeof(int) +
              (tile->near.capacity() + tile->itemRow.capacity() + tile->itemPartner.capacity()) *
-                 sizeof(std::uint32_t);
+                 sizeof(std::uint32_t) +
+             tile->itemPairList.capacity() * sizeof(tile->itemPairList[0]);
   return bytes;
 }
 
@@ -990,17 +1000,20 @@ void BulletBroadphase::update(const std::vector<Eigen::Vector3d>& position,
   double halfMax = 0.0;
   for (int pass = 0; pass < 2; ++pass) {
     const std::size_t items = m.itemStart.size() - 1;
-    m.itemMin.assign(items, btVector3(HUGE_VAL, HUGE_VAL, HUGE_VAL));
-    m.itemMax.assign(items, btVector3(-HUGE_VAL, -HUGE_VAL, -HUGE_VAL));
+    m.itemMin.resize(items);
+    m.itemMax.resize(items);
     m.itemOut.assign(items, 1);
-    for (std::size_t item = 0; item < items; ++item)
+    for (std::size_t item = 0; item < items; ++item) {
+      Impl::emptyBox(m.itemMin[item], m.itemMax[item]);
       for (std::size_t i = m.beadBegin(item); i < m.beadEnd(item); ++i) {
         if (out[i]) continue;
-        const double h = (radius[i] + margin) * m.scale;
-        m.itemMin[item].setMin(m.centre[i] - btVector3(h, h, h));
-        m.itemMax[item].setMax(m.centre[i] + btVector3(h, h, h));
+        btVector3 lo, hi;
+        m.beadBox(i, radius, margin, lo, hi);
+        m.itemMin[item].setMin(lo);
+        m.itemMax[item].setMax(hi);
         m.itemOut[item] = 0;
       }
+    }
     // Ghost reach: a pair of overlapping boxes, one of an item living in a tile, has both items
     // in it (their centres are at most the sum of their half-sizes apart on each axis; with a
     // rounding allowance); a ghost leaves a tile only past 1.5 times the reach.

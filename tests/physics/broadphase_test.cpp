@@ -106,6 +106,54 @@ PairSet pairsInPlay(const Packing& p, const std::vector<std::uint8_t>& lost, dou
   return want;
 }
 
+/// A pan for the 144 x 72 x 72 mm slab of the tiling tests: it holds most of the beads, not all.
+DiscSpec slabPan() {
+  DiscSpec spec;
+  spec.radius = 0.05;
+  spec.depth = 0.05;
+  spec.inclination = 0.6;
+  spec.origin = Eigen::Vector3d(0.07, 0.036, -0.01);
+  return spec;
+}
+
+/// Tiles side by side on the pool's threads (tile k on thread k mod T), as World runs them.
+BulletBroadphase::ParallelFor onThreads(ThreadPool& pool) {
+  return [&pool](int count, const std::function<void(int)>& body) {
+    const int threads = pool.size();
+    pool.run([&](int t) {
+      for (int k = t; k < count; k += threads) body(k);
+    });
+  };
+}
+
+/// Renumbers the beads at random (bead i becomes newOfOld[i]), their flags with them, as the
+/// World's spatial re-sort does; returns newOfOld for the broadphases' permute.
+std::vector<int> renumberAtRandom(Packing& p, std::vector<std::uint8_t>& lost,
+                                  std::mt19937_64& rng) {
+  std::vector<int> newOfOld(p.position.size());
+  std::iota(newOfOld.begin(), newOfOld.end(), 0);
+  std::shuffle(newOfOld.begin(), newOfOld.end(), rng);
+  Packing q = p;
+  std::vector<std::uint8_t> l = lost;
+  for (std::size_t i = 0; i < newOfOld.size(); ++i) {
+    const std::size_t k = static_cast<std::size_t>(newOfOld[i]);
+    q.position[k] = p.position[i];
+    q.radius[k] = p.radius[i];
+    l[k] = lost[i];
+  }
+  p = q;
+  lost = l;
+  return newOfOld;
+}
+
+/// The beads listed, as a set; each must be listed once.
+std::set<int> distinctBeads(const std::vector<int>& beads) {
+  std::vector<int> sorted = beads;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_TRUE(std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end());
+  return std::set<int>(sorted.begin(), sorted.end());
+}
+
 // Bullet alone: with AABBs of half-size r + margin every pair closer than r_i + r_j + 2 margin is
 // reported (the AABBs of such spheres must overlap), pairs come as i < j without self pairs, and
 // retired beads are paired with nothing.
@@ -230,17 +278,9 @@ TEST(Broadphase, TilesFindExactlyThePairsOfOneSweepAndPrune) {
   Packing p = densePacking(21);
   for (auto& x : p.position) x.x() *= 2.0;  // a slab 144 mm long, 72 mm wide and high
   const double margin = 1e-3;
-  DiscSpec spec;  // a pan that holds most of the beads, not all
-  spec.radius = 0.05;
-  spec.depth = 0.05;
-  spec.inclination = 0.6;
-  spec.origin = Eigen::Vector3d(0.07, 0.036, -0.01);
+  const DiscSpec spec = slabPan();
   ThreadPool pool(2);
-  auto parallel = [&](int count, const std::function<void(int)>& body) {
-    pool.run([&](int t) {
-      for (int k = t; k < count; k += 2) body(k);
-    });
-  };
+  const BulletBroadphase::ParallelFor parallel = onThreads(pool);
   const std::vector<int> tileCounts{1, 2, 4, 6};
   std::vector<std::unique_ptr<BulletBroadphase>> bps;
   for (int tiles : tileCounts) {
@@ -259,19 +299,7 @@ TEST(Broadphase, TilesFindExactlyThePairsOfOneSweepAndPrune) {
       for (std::size_t i = 0; i < lost.size(); i += 20) lost[i] = 1;
     if (round == 5) addSpreadBeads(p, lost, 22, 10);  // 200 beads added
     if (round == 7) {  // renumbered, as the World's spatial re-sort does
-      std::vector<int> newOfOld(p.position.size());
-      std::iota(newOfOld.begin(), newOfOld.end(), 0);
-      std::shuffle(newOfOld.begin(), newOfOld.end(), rng);
-      Packing q = p;
-      std::vector<std::uint8_t> l = lost;
-      for (std::size_t i = 0; i < newOfOld.size(); ++i) {
-        const std::size_t k = static_cast<std::size_t>(newOfOld[i]);
-        q.position[k] = p.position[i];
-        q.radius[k] = p.radius[i];
-        l[k] = lost[i];
-      }
-      p = q;
-      lost = l;
+      const std::vector<int> newOfOld = renumberAtRandom(p, lost, rng);
       for (auto& bp : bps) bp->permute(newOfOld);
     }
     if (round == 9)  // the cloud drifts a quarter of its length: the tiles are cut again
@@ -285,10 +313,7 @@ TEST(Broadphase, TilesFindExactlyThePairsOfOneSweepAndPrune) {
       const PairSet got(pairs.begin(), pairs.end());
       EXPECT_EQ(got.size(), pairs.size()) << tileCounts[k] << " tiles, round " << round;
       EXPECT_EQ(got, want) << tileCounts[k] << " tiles, round " << round;
-      std::vector<int> sortedDisc = discBeads;
-      std::sort(sortedDisc.begin(), sortedDisc.end());
-      EXPECT_TRUE(std::adjacent_find(sortedDisc.begin(), sortedDisc.end()) == sortedDisc.end());
-      const std::set<int> disc(sortedDisc.begin(), sortedDisc.end());
+      const std::set<int> disc = distinctBeads(discBeads);
       if (k == 0) {
         wantDisc = disc;
         EXPECT_GT(disc.size(), 100u);
@@ -321,17 +346,9 @@ TEST(Broadphase, GroupsOfBeadsFindExactlyThePairsOfAProxyPerBead) {
   Packing p = densePacking(41);
   for (auto& x : p.position) x.x() *= 2.0;  // a slab 144 mm long, 72 mm wide and high
   const double margin = 1e-3;
-  DiscSpec spec;  // a pan that holds most of the beads, not all
-  spec.radius = 0.05;
-  spec.depth = 0.05;
-  spec.inclination = 0.6;
-  spec.origin = Eigen::Vector3d(0.07, 0.036, -0.01);
+  const DiscSpec spec = slabPan();
   ThreadPool pool(2);
-  auto parallel = [&](int count, const std::function<void(int)>& body) {
-    pool.run([&](int t) {
-      for (int k = t; k < count; k += 2) body(k);
-    });
-  };
+  const BulletBroadphase::ParallelFor parallel = onThreads(pool);
   struct Variant {
     int group, tiles;
   };
@@ -356,19 +373,7 @@ TEST(Broadphase, GroupsOfBeadsFindExactlyThePairsOfAProxyPerBead) {
       for (std::size_t i = 0; i < lost.size(); i += 20) lost[i] = 1;
     if (round == 5) addSpreadBeads(p, lost, 43, 10);  // 200 beads added
     if (round == 7) {                                 // renumbered at random
-      std::vector<int> newOfOld(p.position.size());
-      std::iota(newOfOld.begin(), newOfOld.end(), 0);
-      std::shuffle(newOfOld.begin(), newOfOld.end(), rng);
-      Packing q = p;
-      std::vector<std::uint8_t> l = lost;
-      for (std::size_t i = 0; i < newOfOld.size(); ++i) {
-        const std::size_t k = static_cast<std::size_t>(newOfOld[i]);
-        q.position[k] = p.position[i];
-        q.radius[k] = p.radius[i];
-        l[k] = lost[i];
-      }
-      p = q;
-      lost = l;
+      const std::vector<int> newOfOld = renumberAtRandom(p, lost, rng);
       for (auto& bp : bps) bp->permute(newOfOld);
     }
     if (round == 9)  // the cloud drifts a quarter of its length: the tiles are cut again
@@ -390,10 +395,7 @@ TEST(Broadphase, GroupsOfBeadsFindExactlyThePairsOfAProxyPerBead) {
       // Thrown 80 mm, the bead's group spans more than twice 4 boxes of 8.3 mm: regrouped.
       const long regroups = bps[k]->stats().regroups - regroupsBefore;
       EXPECT_EQ(regroups, round == 2 && v.group > 1 ? 1 : 0) << v.group << ", round " << round;
-      std::vector<int> sortedDisc = discBeads;
-      std::sort(sortedDisc.begin(), sortedDisc.end());
-      EXPECT_TRUE(std::adjacent_find(sortedDisc.begin(), sortedDisc.end()) == sortedDisc.end());
-      const std::set<int> disc(sortedDisc.begin(), sortedDisc.end());
+      const std::set<int> disc = distinctBeads(discBeads);
       for (int i : disc) EXPECT_FALSE(lost[static_cast<std::size_t>(i)]);
       if (k == 0) {
         panOfOne = disc;
