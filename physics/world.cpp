@@ -1223,68 +1223,75 @@ void World::computeForces() {
         // Pass 2: the touching pairs (two fixed beads never interact) into batches. The partner's
         // state and the pair's spring a few pairs ahead are prefetched: in a large bed they are
         // not in cache (at 100 000 beads these loads were a third of the gather's time).
+        // Raw pointers again (the batch's stores would otherwise make the loop reload each
+        // vector's data pointer): x, v, w are (N x 3) arrays, the spring (P x 3).
+        const double* __restrict invMass = p.invMass.data();
+        const double* __restrict invInertia = p.invInertia.data();
+        const double* __restrict v = reinterpret_cast<const double*>(p.velocity.data());
+        const double* __restrict w = reinterpret_cast<const double*>(p.angularVelocity.data());
+        const double* __restrict spring =
+            reinterpret_cast<const double*>(neighbors_.history.shear.data());
+        const double* __restrict fAhead = reinterpret_cast<const double*>(p.force.data());
+        const double* __restrict tAhead = reinterpret_cast<const double*>(p.torque.data());
         for (std::size_t c = 0; c < touching; ++c) {
           if (c + kPrefetch < touching) {
-            const std::size_t pairAhead = static_cast<std::size_t>(touchPair[c + kPrefetch]);
+            const std::size_t pairAhead = static_cast<std::size_t>(outPair[c + kPrefetch]);
             const std::size_t ahead = static_cast<std::size_t>(partner[pairAhead]);
-            __builtin_prefetch(p.invMass.data() + ahead);
-            __builtin_prefetch(p.invInertia.data() + ahead);
-            __builtin_prefetch(p.velocity[ahead].data());
-            __builtin_prefetch(p.angularVelocity[ahead].data());
-            __builtin_prefetch(neighbors_.history.shear[pairAhead].data());
+            __builtin_prefetch(invMass + ahead);
+            __builtin_prefetch(invInertia + ahead);
+            __builtin_prefetch(v + 3 * ahead);
+            __builtin_prefetch(w + 3 * ahead);
+            __builtin_prefetch(spring + 3 * pairAhead);
             // and the partner's sums the pair's share goes to (read, then written back)
-            __builtin_prefetch(p.force[ahead].data(), 1);
-            __builtin_prefetch(p.torque[ahead].data(), 1);
+            __builtin_prefetch(fAhead + 3 * ahead, 1);
+            __builtin_prefetch(tAhead + 3 * ahead, 1);
           }
-          const int k = touchPair[c];
-          const std::size_t i = static_cast<std::size_t>(touchRow[c]);
-          const std::size_t j = static_cast<std::size_t>(neighbors_.partner[k]);
-          const double invMassSum = p.invMass[i] + p.invMass[j];
+          const int k = outPair[c];
+          const std::size_t i = static_cast<std::size_t>(outRow[c]);
+          const std::size_t j = static_cast<std::size_t>(partner[k]);
+          const double invMassSum = invMass[i] + invMass[j];
           if (invMassSum == 0.0) {
-            if (neighbors_.touching[k]) {
+            if (touchingFlag[k]) {
               neighbors_.history.reset(static_cast<std::size_t>(k));
-              neighbors_.touching[k] = 0;
+              touchingFlag[k] = 0;
             }
             continue;
           }
-          const Eigen::Vector3d d = p.position[i] - p.position[j];
+          const double ddx = x[3 * i] - x[3 * j], ddy = x[3 * i + 1] - x[3 * j + 1],
+                       ddz = x[3 * i + 2] - x[3 * j + 2];
           // A bead whose position is not finite (a blow-up, retired at the end of the step)
-          // touches nothing, so that it does not poison its partners' forces.
-          if (!std::isfinite(d.squaredNorm())) continue;
+          // touches nothing, so that it does not poison its partners' forces. (The same sum as
+          // Eigen's squaredNorm.)
+          if (!std::isfinite(ddx * ddx + ddy * ddy + ddz * ddz)) continue;
           const int l = b.count++;
           pairOf[l] = k;
           beadI[l] = i;
           beadJ[l] = j;
-          b.dx[l] = d.x();
-          b.dy[l] = d.y();
-          b.dz[l] = d.z();
-          b.radiusI[l] = p.radius[i];
-          b.radiusJ[l] = p.radius[j];
+          b.dx[l] = ddx;
+          b.dy[l] = ddy;
+          b.dz[l] = ddz;
+          b.radiusI[l] = radius[i];
+          b.radiusJ[l] = radius[j];
           b.invMassSum[l] = invMassSum;
-          b.invInertiaSum[l] = p.invInertia[i] + p.invInertia[j];
-          const Eigen::Vector3d& vi = p.velocity[i];
-          const Eigen::Vector3d& vj = p.velocity[j];
-          const Eigen::Vector3d& wi = p.angularVelocity[i];
-          const Eigen::Vector3d& wj = p.angularVelocity[j];
-          b.vix[l] = vi.x();
-          b.viy[l] = vi.y();
-          b.viz[l] = vi.z();
-          b.vjx[l] = vj.x();
-          b.vjy[l] = vj.y();
-          b.vjz[l] = vj.z();
-          b.wix[l] = wi.x();
-          b.wiy[l] = wi.y();
-          b.wiz[l] = wi.z();
-          b.wjx[l] = wj.x();
-          b.wjy[l] = wj.y();
-          b.wjz[l] = wj.z();
-          const Eigen::Vector3d& shear = neighbors_.history.shear[static_cast<std::size_t>(k)];
-          b.sx[l] = shear.x();
-          b.sy[l] = shear.y();
-          b.sz[l] = shear.z();
+          b.invInertiaSum[l] = invInertia[i] + invInertia[j];
+          b.vix[l] = v[3 * i];
+          b.viy[l] = v[3 * i + 1];
+          b.viz[l] = v[3 * i + 2];
+          b.vjx[l] = v[3 * j];
+          b.vjy[l] = v[3 * j + 1];
+          b.vjz[l] = v[3 * j + 2];
+          b.wix[l] = w[3 * i];
+          b.wiy[l] = w[3 * i + 1];
+          b.wiz[l] = w[3 * i + 2];
+          b.wjx[l] = w[3 * j];
+          b.wjy[l] = w[3 * j + 1];
+          b.wjz[l] = w[3 * j + 2];
+          const std::size_t kk = static_cast<std::size_t>(k);
+          b.sx[l] = spring[3 * kk];
+          b.sy[l] = spring[3 * kk + 1];
+          b.sz[l] = spring[3 * kk + 2];
           if constexpr (kRolling == rolling::Model::Epsd2) {
-            const Eigen::Vector3d& q =
-                neighbors_.history.rollingTorque[static_cast<std::size_t>(k)];
+            const Eigen::Vector3d& q = neighbors_.history.rollingTorque[kk];
             b.qx[l] = q.x();
             b.qy[l] = q.y();
             b.qz[l] = q.z();
