@@ -1175,129 +1175,131 @@ void World::computeForces() {
     {
       for (std::size_t rowBegin = first; rowBegin < last; rowBegin += kRowGrain) {
         const std::size_t rowEnd = std::min(last, rowBegin + kRowGrain);
-        // Pass 1: which candidates touch. No branch on the answer (it is close to a coin toss,
-        // so a branch would mispredict half the time): every candidate is written to the list
-        // and the list only advances past the touching ones. The partner a few pairs ahead is
-        // prefetched, since partners are scattered through the bead arrays.
-        const int pairBegin = neighbors_.rowStart[rowBegin];
-        const int pairEnd = neighbors_.rowStart[rowEnd];
-        touchPair.resize(static_cast<std::size_t>(pairEnd - pairBegin) + 1);
-        touchRow.resize(touchPair.size());
-        constexpr int kPrefetch = 8;
-        // Raw pointers, so that the loop keeps them in registers (the stores to the touch lists
-        // could otherwise alias the list's own ints).
-        const double* __restrict x = reinterpret_cast<const double*>(p.position.data());
-        const double* __restrict radius = p.radius.data();
-        const int* __restrict partner = neighbors_.partner.data();
-        std::uint8_t* __restrict touchingFlag = neighbors_.touching.data();
-        int* __restrict outPair = touchPair.data();
-        int* __restrict outRow = touchRow.data();
-        std::size_t touching = 0;
-        for (std::size_t i = rowBegin; i < rowEnd; ++i) {
-          const int rowStop = neighbors_.rowStart[i + 1];
-          const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-          const double ri = radius[i];
-          for (int k = neighbors_.rowStart[i]; k < rowStop; ++k) {
-            if (k + kPrefetch < pairEnd) {
-              const std::size_t ahead = static_cast<std::size_t>(partner[k + kPrefetch]);
-              __builtin_prefetch(x + 3 * ahead);
-              __builtin_prefetch(radius + ahead);
+        {
+          // Pass 1: which candidates touch. No branch on the answer (it is close to a coin toss,
+          // so a branch would mispredict half the time): every candidate is written to the list
+          // and the list only advances past the touching ones. The partner a few pairs ahead is
+          // prefetched, since partners are scattered through the bead arrays.
+          const int pairBegin = neighbors_.rowStart[rowBegin];
+          const int pairEnd = neighbors_.rowStart[rowEnd];
+          touchPair.resize(static_cast<std::size_t>(pairEnd - pairBegin) + 1);
+          touchRow.resize(touchPair.size());
+          constexpr int kPrefetch = 8;
+          // Raw pointers, so that the loop keeps them in registers (the stores to the touch lists
+          // could otherwise alias the list's own ints).
+          const double* __restrict x = reinterpret_cast<const double*>(p.position.data());
+          const double* __restrict radius = p.radius.data();
+          const int* __restrict partner = neighbors_.partner.data();
+          std::uint8_t* touchingFlag = neighbors_.touching.data();  // flush writes it too
+          int* __restrict outPair = touchPair.data();
+          int* __restrict outRow = touchRow.data();
+          std::size_t touching = 0;
+          for (std::size_t i = rowBegin; i < rowEnd; ++i) {
+            const int rowStop = neighbors_.rowStart[i + 1];
+            const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+            const double ri = radius[i];
+            for (int k = neighbors_.rowStart[i]; k < rowStop; ++k) {
+              if (k + kPrefetch < pairEnd) {
+                const std::size_t ahead = static_cast<std::size_t>(partner[k + kPrefetch]);
+                __builtin_prefetch(x + 3 * ahead);
+                __builtin_prefetch(radius + ahead);
+              }
+              const std::size_t j = static_cast<std::size_t>(partner[k]);
+              const double sumRadii = ri + radius[j];
+              const double ddx = xi - x[3 * j], ddy = yi - x[3 * j + 1], ddz = zi - x[3 * j + 2];
+              // The same sum as Eigen's squaredNorm: (x^2 + y^2) + z^2. (A NaN distance passes as
+              // touching here; pass 2 drops it. Written as !(d2 < cut2) this loop ran 35 % slower.)
+              const bool apart = ddx * ddx + ddy * ddy + ddz * ddz >= sumRadii * sumRadii;
+              outPair[touching] = k;
+              outRow[touching] = static_cast<int>(i);
+              touching += apart ? 0 : 1;
+              // Branch only on a contact that ended (rare), not on `apart` (a coin toss): the
+              // flag is read whatever the answer, and the two are combined without a branch.
+              if ((static_cast<unsigned>(apart) & touchingFlag[k]) != 0) {  // a contact ended
+                neighbors_.history.reset(static_cast<std::size_t>(k));
+                touchingFlag[k] = 0;
+              }
             }
+          }
+          // Pass 2: the touching pairs (two fixed beads never interact) into batches. The partner's
+          // state and the pair's spring a few pairs ahead are prefetched: in a large bed they are
+          // not in cache (at 100 000 beads these loads were a third of the gather's time).
+          // Raw pointers again (the batch's stores would otherwise make the loop reload each
+          // vector's data pointer): x, v, w are (N x 3) arrays, the spring (P x 3). The spring,
+          // force and torque are written by flush, so their pointers are not __restrict.
+          const double* __restrict invMass = p.invMass.data();
+          const double* __restrict invInertia = p.invInertia.data();
+          const double* __restrict v = reinterpret_cast<const double*>(p.velocity.data());
+          const double* __restrict w = reinterpret_cast<const double*>(p.angularVelocity.data());
+          const double* spring = reinterpret_cast<const double*>(neighbors_.history.shear.data());
+          const double* fAhead = reinterpret_cast<const double*>(p.force.data());
+          const double* tAhead = reinterpret_cast<const double*>(p.torque.data());
+          for (std::size_t c = 0; c < touching; ++c) {
+            if (c + kPrefetch < touching) {
+              const std::size_t pairAhead = static_cast<std::size_t>(outPair[c + kPrefetch]);
+              const std::size_t ahead = static_cast<std::size_t>(partner[pairAhead]);
+              __builtin_prefetch(invMass + ahead);
+              __builtin_prefetch(invInertia + ahead);
+              __builtin_prefetch(v + 3 * ahead);
+              __builtin_prefetch(w + 3 * ahead);
+              __builtin_prefetch(spring + 3 * pairAhead);
+              // and the partner's sums the pair's share goes to (read, then written back)
+              __builtin_prefetch(fAhead + 3 * ahead, 1);
+              __builtin_prefetch(tAhead + 3 * ahead, 1);
+            }
+            const int k = outPair[c];
+            const std::size_t i = static_cast<std::size_t>(outRow[c]);
             const std::size_t j = static_cast<std::size_t>(partner[k]);
-            const double sumRadii = ri + radius[j];
-            const double ddx = xi - x[3 * j], ddy = yi - x[3 * j + 1], ddz = zi - x[3 * j + 2];
-            // The same sum as Eigen's squaredNorm: (x^2 + y^2) + z^2. (A NaN distance passes as
-            // touching here; pass 2 drops it. Written as !(d2 < cut2) this loop ran 35 % slower.)
-            const bool apart = ddx * ddx + ddy * ddy + ddz * ddz >= sumRadii * sumRadii;
-            outPair[touching] = k;
-            outRow[touching] = static_cast<int>(i);
-            touching += apart ? 0 : 1;
-            // Branch only on a contact that ended (rare), not on `apart` (a coin toss): the
-            // flag is read whatever the answer, and the two are combined without a branch.
-            if ((static_cast<unsigned>(apart) & touchingFlag[k]) != 0) {  // a contact ended
-              neighbors_.history.reset(static_cast<std::size_t>(k));
-              touchingFlag[k] = 0;
+            const double invMassSum = invMass[i] + invMass[j];
+            if (invMassSum == 0.0) {
+              if (touchingFlag[k]) {
+                neighbors_.history.reset(static_cast<std::size_t>(k));
+                touchingFlag[k] = 0;
+              }
+              continue;
             }
-          }
-        }
-        // Pass 2: the touching pairs (two fixed beads never interact) into batches. The partner's
-        // state and the pair's spring a few pairs ahead are prefetched: in a large bed they are
-        // not in cache (at 100 000 beads these loads were a third of the gather's time).
-        // Raw pointers again (the batch's stores would otherwise make the loop reload each
-        // vector's data pointer): x, v, w are (N x 3) arrays, the spring (P x 3).
-        const double* __restrict invMass = p.invMass.data();
-        const double* __restrict invInertia = p.invInertia.data();
-        const double* __restrict v = reinterpret_cast<const double*>(p.velocity.data());
-        const double* __restrict w = reinterpret_cast<const double*>(p.angularVelocity.data());
-        const double* __restrict spring =
-            reinterpret_cast<const double*>(neighbors_.history.shear.data());
-        const double* __restrict fAhead = reinterpret_cast<const double*>(p.force.data());
-        const double* __restrict tAhead = reinterpret_cast<const double*>(p.torque.data());
-        for (std::size_t c = 0; c < touching; ++c) {
-          if (c + kPrefetch < touching) {
-            const std::size_t pairAhead = static_cast<std::size_t>(outPair[c + kPrefetch]);
-            const std::size_t ahead = static_cast<std::size_t>(partner[pairAhead]);
-            __builtin_prefetch(invMass + ahead);
-            __builtin_prefetch(invInertia + ahead);
-            __builtin_prefetch(v + 3 * ahead);
-            __builtin_prefetch(w + 3 * ahead);
-            __builtin_prefetch(spring + 3 * pairAhead);
-            // and the partner's sums the pair's share goes to (read, then written back)
-            __builtin_prefetch(fAhead + 3 * ahead, 1);
-            __builtin_prefetch(tAhead + 3 * ahead, 1);
-          }
-          const int k = outPair[c];
-          const std::size_t i = static_cast<std::size_t>(outRow[c]);
-          const std::size_t j = static_cast<std::size_t>(partner[k]);
-          const double invMassSum = invMass[i] + invMass[j];
-          if (invMassSum == 0.0) {
-            if (touchingFlag[k]) {
-              neighbors_.history.reset(static_cast<std::size_t>(k));
-              touchingFlag[k] = 0;
+            const double ddx = x[3 * i] - x[3 * j], ddy = x[3 * i + 1] - x[3 * j + 1],
+                         ddz = x[3 * i + 2] - x[3 * j + 2];
+            // A bead whose position is not finite (a blow-up, retired at the end of the step)
+            // touches nothing, so that it does not poison its partners' forces. (The same sum as
+            // Eigen's squaredNorm.)
+            if (!std::isfinite(ddx * ddx + ddy * ddy + ddz * ddz)) continue;
+            const int l = b.count++;
+            pairOf[l] = k;
+            beadI[l] = i;
+            beadJ[l] = j;
+            b.dx[l] = ddx;
+            b.dy[l] = ddy;
+            b.dz[l] = ddz;
+            b.radiusI[l] = radius[i];
+            b.radiusJ[l] = radius[j];
+            b.invMassSum[l] = invMassSum;
+            b.invInertiaSum[l] = invInertia[i] + invInertia[j];
+            b.vix[l] = v[3 * i];
+            b.viy[l] = v[3 * i + 1];
+            b.viz[l] = v[3 * i + 2];
+            b.vjx[l] = v[3 * j];
+            b.vjy[l] = v[3 * j + 1];
+            b.vjz[l] = v[3 * j + 2];
+            b.wix[l] = w[3 * i];
+            b.wiy[l] = w[3 * i + 1];
+            b.wiz[l] = w[3 * i + 2];
+            b.wjx[l] = w[3 * j];
+            b.wjy[l] = w[3 * j + 1];
+            b.wjz[l] = w[3 * j + 2];
+            const std::size_t kk = static_cast<std::size_t>(k);
+            b.sx[l] = spring[3 * kk];
+            b.sy[l] = spring[3 * kk + 1];
+            b.sz[l] = spring[3 * kk + 2];
+            if constexpr (kRolling == rolling::Model::Epsd2) {
+              const Eigen::Vector3d& q = neighbors_.history.rollingTorque[kk];
+              b.qx[l] = q.x();
+              b.qy[l] = q.y();
+              b.qz[l] = q.z();
             }
-            continue;
+            if (b.count == PairBatch::kLanes) flush();
           }
-          const double ddx = x[3 * i] - x[3 * j], ddy = x[3 * i + 1] - x[3 * j + 1],
-                       ddz = x[3 * i + 2] - x[3 * j + 2];
-          // A bead whose position is not finite (a blow-up, retired at the end of the step)
-          // touches nothing, so that it does not poison its partners' forces. (The same sum as
-          // Eigen's squaredNorm.)
-          if (!std::isfinite(ddx * ddx + ddy * ddy + ddz * ddz)) continue;
-          const int l = b.count++;
-          pairOf[l] = k;
-          beadI[l] = i;
-          beadJ[l] = j;
-          b.dx[l] = ddx;
-          b.dy[l] = ddy;
-          b.dz[l] = ddz;
-          b.radiusI[l] = radius[i];
-          b.radiusJ[l] = radius[j];
-          b.invMassSum[l] = invMassSum;
-          b.invInertiaSum[l] = invInertia[i] + invInertia[j];
-          b.vix[l] = v[3 * i];
-          b.viy[l] = v[3 * i + 1];
-          b.viz[l] = v[3 * i + 2];
-          b.vjx[l] = v[3 * j];
-          b.vjy[l] = v[3 * j + 1];
-          b.vjz[l] = v[3 * j + 2];
-          b.wix[l] = w[3 * i];
-          b.wiy[l] = w[3 * i + 1];
-          b.wiz[l] = w[3 * i + 2];
-          b.wjx[l] = w[3 * j];
-          b.wjy[l] = w[3 * j + 1];
-          b.wjz[l] = w[3 * j + 2];
-          const std::size_t kk = static_cast<std::size_t>(k);
-          b.sx[l] = spring[3 * kk];
-          b.sy[l] = spring[3 * kk + 1];
-          b.sz[l] = spring[3 * kk + 2];
-          if constexpr (kRolling == rolling::Model::Epsd2) {
-            const Eigen::Vector3d& q = neighbors_.history.rollingTorque[kk];
-            b.qx[l] = q.x();
-            b.qy[l] = q.y();
-            b.qz[l] = q.z();
-          }
-          if (b.count == PairBatch::kLanes) flush();
-        }
+        }  // the two passes' pointers end here: finishBeads below moves the beads
         // The chunk's beads have all their forces now (their rows and every row above them in the
         // block are evaluated), but for the cross shares from blocks below: while their data is in
         // cache, the second half-step (finishBeads).
