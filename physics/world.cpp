@@ -1275,22 +1275,18 @@ void World::computeForces() {
             b.radiusJ[l] = radius[j];
             b.invMassSum[l] = invMassSum;
             b.invInertiaSum[l] = invInertia[i] + invInertia[j];
-            b.vix[l] = v[3 * i];
-            b.viy[l] = v[3 * i + 1];
-            b.viz[l] = v[3 * i + 2];
-            b.vjx[l] = v[3 * j];
-            b.vjy[l] = v[3 * j + 1];
-            b.vjz[l] = v[3 * j + 2];
-            b.wix[l] = w[3 * i];
-            b.wiy[l] = w[3 * i + 1];
-            b.wiz[l] = w[3 * i + 2];
-            b.wjx[l] = w[3 * j];
-            b.wjy[l] = w[3 * j + 1];
-            b.wjz[l] = w[3 * j + 2];
+            // A vector's x, y, z (3 doubles at s) into lane l of three batch arrays.
+            auto toLane = [l](double* bx, double* by, double* bz, const double* s) {
+              bx[l] = s[0];
+              by[l] = s[1];
+              bz[l] = s[2];
+            };
             const std::size_t kk = static_cast<std::size_t>(k);
-            b.sx[l] = spring[3 * kk];
-            b.sy[l] = spring[3 * kk + 1];
-            b.sz[l] = spring[3 * kk + 2];
+            toLane(b.vix, b.viy, b.viz, v + 3 * i);
+            toLane(b.vjx, b.vjy, b.vjz, v + 3 * j);
+            toLane(b.wix, b.wiy, b.wiz, w + 3 * i);
+            toLane(b.wjx, b.wjy, b.wjz, w + 3 * j);
+            toLane(b.sx, b.sy, b.sz, spring + 3 * kk);
             if constexpr (kRolling == rolling::Model::Epsd2) {
               const Eigen::Vector3d& q = neighbors_.history.rollingTorque[kk];
               b.qx[l] = q.x();
