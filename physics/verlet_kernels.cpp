@@ -31,7 +31,7 @@ template <bool kEdem>
     double* __restrict x, double* __restrict v, double* __restrict w, const double* __restrict f,
     const double* __restrict t, const double* __restrict x0, const double* __restrict invMass,
     const double* __restrict invInertia, const double* __restrict budget, double* __restrict out,
-    std::size_t begin, std::size_t end, double dt) {
+    double* __restrict speed2, std::size_t begin, std::size_t end, double dt) {
   const double half = 0.5 * dt;
   for (std::size_t i = begin; i < end; ++i) {
     const std::size_t c = 3 * i;
@@ -46,6 +46,7 @@ template <bool kEdem>
     x[c + 2] = pz;
     const double dx = px - x0[c], dy = py - x0[c + 1], dz = pz - x0[c + 2];
     out[i - begin] = (dx * dx + dy * dy) + dz * dz;
+    speed2[i - begin] = (vx * vx + vy * vy) + vz * vz;
     const double q = half * invInertia[i];
     const double wx = w[c] + q * t[c], wy = w[c + 1] + q * t[c + 1], wz = w[c + 2] + q * t[c + 2];
     const double s = kEdem ? budgetScale(wx, wy, wz, invInertia[i], budget[i], half) : 1.0;
@@ -117,14 +118,16 @@ template <bool kEdem>
 
 namespace {
 DISCSIM_CLONES void firstHalfEdem(const BeadArrays& a, std::size_t b, std::size_t e, double dt,
-                                  double* d2) {
+                                  double* d2, double* v2) {
   firstHalfBody<true>(a.position, a.velocity, a.angularVelocity, a.force, a.torque,
-                      a.positionAtBuild, a.invMass, a.invInertia, a.rollingBudget, d2, b, e, dt);
+                      a.positionAtBuild, a.invMass, a.invInertia, a.rollingBudget, d2, v2, b, e,
+                      dt);
 }
 DISCSIM_CLONES void firstHalfPlain(const BeadArrays& a, std::size_t b, std::size_t e, double dt,
-                                   double* d2) {
+                                   double* d2, double* v2) {
   firstHalfBody<false>(a.position, a.velocity, a.angularVelocity, a.force, a.torque,
-                       a.positionAtBuild, a.invMass, a.invInertia, a.rollingBudget, d2, b, e, dt);
+                       a.positionAtBuild, a.invMass, a.invInertia, a.rollingBudget, d2, v2, b, e,
+                       dt);
 }
 DISCSIM_CLONES void secondHalfEdem(const BeadArrays& a, const std::uint8_t* lost,
                                    const PanBounds* pan, std::size_t b, std::size_t e, double dt,
@@ -143,11 +146,11 @@ DISCSIM_CLONES void secondHalfPlain(const BeadArrays& a, const std::uint8_t* los
 }  // namespace
 
 void firstHalf(const BeadArrays& a, std::size_t begin, std::size_t end, double dt, bool edem,
-               double* displacement2) {
+               double* displacement2, double* speed2) {
   if (edem)
-    firstHalfEdem(a, begin, end, dt, displacement2);
+    firstHalfEdem(a, begin, end, dt, displacement2, speed2);
   else
-    firstHalfPlain(a, begin, end, dt, displacement2);
+    firstHalfPlain(a, begin, end, dt, displacement2, speed2);
 }
 
 void secondHalf(const BeadArrays& a, const std::uint8_t* lost, const PanBounds* pan,

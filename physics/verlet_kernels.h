@@ -50,9 +50,10 @@ struct PanBounds {
 };
 
 /// First half-step for beads [begin, end); displacement2[i - begin] receives |x - x_build|^2
-/// (unit: m^2).
+/// (unit: m^2) and speed2[i - begin] |v|^2 of the velocity the bead drifted with, so that the
+/// step moved it by dt |v| (unit: m^2/s^2).
 void firstHalf(const BeadArrays& a, std::size_t begin, std::size_t end, double dt, bool edem,
-               double* displacement2);
+               double* displacement2, double* speed2);
 
 /// Second half-step for beads [begin, end) that are not lost; status[i] receives 0, or 1 when
 /// the bead's state is no longer finite, or 2 when a moving bead has left the pan (pan may be

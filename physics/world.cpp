@@ -87,6 +87,12 @@ int World::addPlane(const PlaneWall& plane) {
 
 void World::invalidateNeighbors() { neighborsStale_ = true; }
 
+ParticleStore& World::particles() {
+  // The caller may move beads by hand: the closing bound is evaluated afresh at the next test.
+  forgetBound();
+  return particles_;
+}
+
 int World::broadphaseTiles() const { return broadphase_->tileCount(); }
 
 const BroadphaseStats& World::broadphaseStats() const { return broadphase_->stats(); }
@@ -383,6 +389,7 @@ void World::loadState(std::istream& in) {
   maxDisplacement2_ = maxDisplacement2;
   settings_.gravity = gravity;
   diag_ = diag;
+  forgetBound();
   if (disc_) {
     disc_->setSpinAngle(spin);
     disc_->setAngularSpeed(omega);
@@ -613,6 +620,8 @@ void World::updateNeighbors() {
   buildDisplacementCells();
   blocks_.build(p.size(), neighbors_, settings_.forceBlockLevels);
   maxDisplacement2_ = 0.0;
+  boundAtEvaluation_ = 0.0;  // every displacement is zero: so is the bound
+  driftSinceBound_ = 0.0;
   neighborsStale_ = false;
   ++diag_.listBuilds;
   const double beads = static_cast<double>(std::max<std::size_t>(active, 1));
@@ -652,11 +661,23 @@ bool World::listExpired() {
   const double far = farDisplacement() * (1.0 - 1e-9);
   if (!(maxDisplacement2_ < far * far)) return true;
   const double skin = settings_.skin * (1.0 - 1e-9);
+  // The bound at its last evaluation plus what the drifts since could have added to it: each
+  // component of a cell pair's gap grows by at most twice the farthest any bead moved (the two
+  // boxes' sides), so the gap's norm by at most 2 sqrt(3) times it. While that stays below the
+  // skin the bound does too, and evaluating it would give the same answer: the list is kept.
+  if (settings_.skipBoundEvaluations &&
+      (boundAtEvaluation_ + 2.0 * std::sqrt(3.0) * driftSinceBound_) * (1.0 + 1e-9) < skin) {
+    ++boundCounts_.skips;
+    return false;
+  }
   const auto t0 = Clock::now();
-  const bool closed = !(displacementCells_.closingBound2(particles_.position, positionAtBuild_,
-                                                         particles_.lost) < skin * skin);
+  const double bound2 =
+      displacementCells_.closingBound2(particles_.position, positionAtBuild_, particles_.lost);
   diag_.broadphaseSeconds += secondsSince(t0);
-  return closed;
+  ++boundCounts_.evaluations;
+  boundAtEvaluation_ = std::sqrt(bound2);
+  driftSinceBound_ = 0.0;
+  return !(bound2 < skin * skin);
 }
 
 void World::step() { advanceSteps(1); }
@@ -702,7 +723,7 @@ void World::stepOnce(bool fuseNext) {
   t0 = Clock::now();
   sumStepEnergies();
   if (fuseNext) {
-    maxDisplacement2_ = *std::max_element(threadMax_.begin(), threadMax_.end());
+    endFirstHalf();
     halfStepAhead_ = true;
   }
   diag_.integrationSeconds += secondsSince(t0);
@@ -766,27 +787,41 @@ verlet::BeadArrays World::beadArrays() {
           flat(positionAtBuild_), p.mass.data(),    p.inertia.data()};
 }
 
-double World::firstHalfRange(std::size_t begin, std::size_t end, double maxD2) {
+void World::firstHalfRange(std::size_t begin, std::size_t end, double& maxD2, double& maxV2) {
   const verlet::BeadArrays arrays = beadArrays();
   const bool edem = settings_.rollingModel == rolling::Model::Edem;
-  // In pieces, with the squared displacements on the stack (no array of N kept for them).
+  // In pieces, with the squared displacements and speeds on the stack (no array of N kept).
   constexpr std::size_t kPiece = 512;
-  double displacement2[kPiece];
+  double displacement2[kPiece], speed2[kPiece];
   for (std::size_t from = begin; from < end; from += kPiece) {
     const std::size_t to = std::min(end, from + kPiece);
-    verlet::firstHalf(arrays, from, to, settings_.timeStep, edem, displacement2);
-    for (std::size_t k = 0; k < to - from; ++k) maxD2 = std::max(maxD2, displacement2[k]);
+    verlet::firstHalf(arrays, from, to, settings_.timeStep, edem, displacement2, speed2);
+    for (std::size_t k = 0; k < to - from; ++k) {
+      maxD2 = std::max(maxD2, displacement2[k]);
+      // (NaN-safe: a speed that is not finite makes the drift so, and the bound is then computed.)
+      maxV2 = speed2[k] > maxV2 || speed2[k] != speed2[k] ? speed2[k] : maxV2;
+    }
   }
-  return maxD2;
 }
 
 void World::integrateFirstHalf() {
-  threadMax_.assign(static_cast<std::size_t>(pool_->size()), maxDisplacement2_);
+  const std::size_t threads = static_cast<std::size_t>(pool_->size());
+  threadMax_.assign(threads, maxDisplacement2_);
+  threadMaxSpeed2_.assign(threads, 0.0);
   forEachBeadRange([&](std::size_t begin, std::size_t end, int thread) {
-    double& maxD2 = threadMax_[static_cast<std::size_t>(thread)];
-    maxD2 = firstHalfRange(begin, end, maxD2);
+    const std::size_t t = static_cast<std::size_t>(thread);
+    firstHalfRange(begin, end, threadMax_[t], threadMaxSpeed2_[t]);
   });
+  endFirstHalf();
+}
+
+void World::endFirstHalf() {
   maxDisplacement2_ = *std::max_element(threadMax_.begin(), threadMax_.end());
+  double maxV2 = 0.0;
+  for (double v2 : threadMaxSpeed2_) maxV2 = v2 > maxV2 || v2 != v2 ? v2 : maxV2;
+  // No bead moved farther than dt |v|max in this drift; a rounding allowance on top (x + dt v is
+  // rounded to the position's last bit, 2.2e-16 relative).
+  driftSinceBound_ += settings_.timeStep * std::sqrt(maxV2) * (1.0 + 1e-12) + 1e-15;
 }
 
 void World::prepareSecondHalf() {
@@ -808,6 +843,7 @@ void World::prepareSecondHalf() {
   }
   for (int c = 0; c < 3; ++c) in.gravity[c] = settings_.gravity[c];
   threadMax_.assign(static_cast<std::size_t>(pool_->size()), maxDisplacement2_);
+  threadMaxSpeed2_.assign(static_cast<std::size_t>(pool_->size()), 0.0);
   beadStatus_.resize(n);
   beadKinetic_.resize(n);
   beadGravityDot_.resize(n);
@@ -828,13 +864,14 @@ void World::finishBeads(std::size_t begin, std::size_t end, int thread) {
   // keep this step's state. (A retired bead is fixed, so the first half would leave it as it
   // is; and the list is rebuilt at the next step whatever their displacement.)
   double& maxD2 = threadMax_[static_cast<std::size_t>(thread)];
+  double& maxV2 = threadMaxSpeed2_[static_cast<std::size_t>(thread)];
   std::size_t run = begin;
   for (std::size_t i = begin; i < end; ++i) {
     if (beadStatus_[i] == 0) continue;
-    maxD2 = firstHalfRange(run, i, maxD2);
+    firstHalfRange(run, i, maxD2, maxV2);
     run = i + 1;
   }
-  maxD2 = firstHalfRange(run, end, maxD2);
+  firstHalfRange(run, end, maxD2, maxV2);
 }
 
 void World::sumStepEnergies() {

@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <iosfwd>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -109,6 +110,11 @@ struct WorldSettings {
   /// them; larger beds free them after each build, which keeps their heap under 1 kB a bead.
   /// 0 = always free. The results do not depend on it.
   std::size_t keepBuildArraysBelow = 10000;
+  /// The relative criterion evaluates its closing bound only when the bound's last value plus
+  /// what the beads' drifts since could have added reaches the skin (World::listExpired): the
+  /// same lists at the same steps, for fewer passes over the beads. false evaluates it at every
+  /// test (for comparison). The results do not depend on it.
+  bool skipBoundEvaluations = true;
   double impactSpeed = 2.0;         ///< for the contact-time check (unit: m/s)
   bool forceTimeStep = false;       ///< run even if dt fails the check
   bool trackElasticEnergy = false;  ///< sum contact elastic energy each step
@@ -129,7 +135,9 @@ class World {
   World(const World&) = delete;
   World& operator=(const World&) = delete;
 
-  ParticleStore& particles() { return particles_; }
+  /// The beads, to change by hand (between steps). Positions moved here are seen by the next
+  /// step's list test.
+  ParticleStore& particles();
   const ParticleStore& particles() const { return particles_; }
   const MaterialSet& materials() const { return materials_; }
   const WorldSettings& settings() const { return settings_; }
@@ -170,6 +178,13 @@ class World {
   /// The frame Bullet finds pairs in now (WorldSettings::broadphaseFrame), and Auto's measures.
   const BroadphaseFrameChoice& broadphaseFrame() const { return frame_; }
   const StepDiagnostics& diagnostics() const { return diag_; }
+  /// List tests of the relative criterion that evaluated the closing bound, and those that knew
+  /// without (WorldSettings::skipBoundEvaluations). Counted since the world was made; not saved.
+  struct BoundTests {
+    long evaluations = 0;
+    long skips = 0;
+  };
+  const BoundTests& boundTests() const { return boundCounts_; }
   const NeighborList& neighbors() const { return neighbors_; }
   /// Forces the neighbour list to be rebuilt now (e.g. after moving beads by hand).
   void invalidateNeighbors();
@@ -238,7 +253,12 @@ class World {
   void integrateFirstHalf();
   /// The first half-step of beads [begin, end); returns the larger of maxD2 and their squared
   /// displacements since the last build (unit: m^2).
-  double firstHalfRange(std::size_t begin, std::size_t end, double maxD2);
+  /// The first half-step of beads [begin, end), raising maxD2 to their largest |x - x_build|^2
+  /// (unit: m^2) and maxV2 to their largest drift speed squared (unit: m^2/s^2).
+  void firstHalfRange(std::size_t begin, std::size_t end, double& maxD2, double& maxV2);
+  /// After every bead's first half-step: the threads' maxima into maxDisplacement2_ and
+  /// driftSinceBound_.
+  void endFirstHalf();
   /// The second half-step, split for computeForces: prepareSecondHalf makes this step's inputs
   /// (secondHalf_) and sizes the per-bead outputs; finishBeads(begin, end) adds beads' cross
   /// shares and moves them (verlet::secondHalf), each bead's energy terms into beadKinetic_ ..;
@@ -317,10 +337,18 @@ class World {
     long maxBead = -1;                      ///< its bead
     int flagged = 0;                        ///< beads with a status (to retire)
   };
-  std::vector<ChunkSums> chunkSums_;    ///< (bead chunks)
-  std::vector<double> threadMax_;       ///< (threads) partial maxima
-  std::vector<std::uint8_t> discBead_;  ///< (N) 1 = Bullet pairs the bead with the pan
+  std::vector<ChunkSums> chunkSums_;     ///< (bead chunks)
+  std::vector<double> threadMax_;        ///< (threads) partial maxima of |x - x_build|^2
+  std::vector<double> threadMaxSpeed2_;  ///< (threads) and of the drift speed squared
+  std::vector<std::uint8_t> discBead_;   ///< (N) 1 = Bullet pairs the bead with the pan
   double maxDisplacement2_ = 0.0;
+  /// The relative criterion's closing bound (DisplacementCells::closingBound2) when last
+  /// evaluated (unit: m); infinite when unknown, so that the next test evaluates it.
+  double boundAtEvaluation_ = std::numeric_limits<double>::infinity();
+  /// The sum over the drifts since of the farthest any bead moved in each (unit: m).
+  double driftSinceBound_ = 0.0;
+  BoundTests boundCounts_;
+  void forgetBound() { boundAtEvaluation_ = std::numeric_limits<double>::infinity(); }
   /// The list is built again before this step's forces (WorldSettings::verletCriterion).
   bool listExpired();
   /// Bins the beads for the relative criterion at positionAtBuild_ (clears them otherwise).

@@ -11,6 +11,7 @@
 #include <limits>
 #include <numeric>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "physics/world.h"
@@ -105,6 +106,38 @@ TEST(DisplacementCells, NonFiniteOrFarBuildPositionsAreBinnedNowhere) {
   EXPECT_NEAR(std::sqrt(cells.closingBound2(f.now, f.atBuild, f.lost)), 0.001, 1e-12);
 }
 
+// World skips evaluating the bound while its last value plus 2 sqrt(3) L stays below the skin, L
+// being the farthest any bead moved since (World::listExpired). Beads moved by up to L in random
+// directions (and a few by exactly L along a diagonal, the worst case of the componentwise boxes)
+// never raise the bound by more.
+TEST(DisplacementCells, BoundGrowsByAtMostTwoRootThreeTimesTheFarthestMove) {
+  const double cell = 0.012;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    Field f = randomField(seed, 0.01 * static_cast<double>(seed), 1e-4);
+    DisplacementCells cells;
+    cells.build(f.atBuild, f.lost, cell);
+    const double before = std::sqrt(cells.closingBound2(f.now, f.atBuild, f.lost));
+    std::mt19937_64 rng(seed + 100);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0), length(0.0, 1.0);
+    const double farthest = 1e-4 * static_cast<double>(seed);
+    std::vector<Eigen::Vector3d> later = f.now;
+    double moved = 0.0;
+    for (std::size_t i = 0; i < later.size(); ++i) {
+      Eigen::Vector3d dir(unit(rng), unit(rng), unit(rng));
+      if (i % 97 == 0) dir = Eigen::Vector3d(1.0, 1.0, 1.0) * (i % 194 == 0 ? 1.0 : -1.0);
+      const double len = i % 97 == 0 ? farthest : farthest * length(rng);
+      later[i] += len * dir.normalized();
+      moved = std::max(moved, (later[i] - f.now[i]).norm());
+    }
+    const double after = std::sqrt(cells.closingBound2(later, f.atBuild, f.lost));
+    const double limit = before + 2.0 * std::sqrt(3.0) * moved;
+    std::printf("seed %d: bound %.4f -> %.4f mm, beads moved <= %.4f mm, limit %.4f mm\n",
+                static_cast<int>(seed), 1e3 * before, 1e3 * after, 1e3 * moved, 1e3 * limit);
+    EXPECT_LE(after, limit * (1.0 + 1e-12));
+    EXPECT_GT(after, before);  // the moves do open the boxes
+  }
+}
+
 /// Pairs in contact (closer than r_i + r_j), by a sweep along x independent of the engine.
 long contactsBySweep(const ParticleStore& p) {
   std::vector<std::size_t> order(p.size());
@@ -125,17 +158,20 @@ long contactsBySweep(const ParticleStore& p) {
 
 struct ShearRun {
   long builds = 0, steps = 0, mismatches = 0, contacts = 0;
+  World::BoundTests tests;
+  std::uint64_t hash = 0;
 };
 
 /// A block of 8 x 24 x 8 beads (a cubic lattice 2 % wider than the beads, jittered) sheared
 /// along x at 15 /s (+-1.1 m/s at its faces) with random velocities of 0.1 m/s, no gravity, no
 /// walls; each step the engine's contact count against the sweep's.
-ShearRun shearedBlock(VerletCriterion criterion) {
+ShearRun shearedBlock(VerletCriterion criterion, bool skipBoundEvaluations = true) {
   MaterialSet ms = studyMeasuredSet();
   WorldSettings s;
   s.gravity.setZero();
   s.timeStep = 2.0e-5;
   s.verletCriterion = criterion;
+  s.skipBoundEvaluations = skipBoundEvaluations;
   World w(ms, s);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), size(0.95, 1.0);
@@ -152,7 +188,8 @@ ShearRun shearedBlock(VerletCriterion criterion) {
   ShearRun run;
   for (int step = 0; step < 2000; ++step) {
     w.step();
-    const long brute = contactsBySweep(w.particles());
+    // Read through the const accessor: the other tells the world beads may have been moved.
+    const long brute = contactsBySweep(std::as_const(w).particles());
     run.contacts += brute;
     if (brute != w.diagnostics().contactsPP && run.mismatches++ < 5)
       ADD_FAILURE() << "step " << step << ": engine evaluated " << w.diagnostics().contactsPP
@@ -160,6 +197,8 @@ ShearRun shearedBlock(VerletCriterion criterion) {
   }
   run.builds = w.diagnostics().listBuilds;
   run.steps = 2000;
+  run.tests = w.boundTests();
+  run.hash = stateHash(std::as_const(w).particles());
   return run;
 }
 
@@ -177,6 +216,54 @@ TEST(VerletCriterion, RelativeDisplacementMissesNoContactAndBuildsLessOften) {
   // The block's faces move 2.2 m/s apart, beads a cell apart about 0.2 m/s: lists last
   // several times longer.
   EXPECT_LT(2 * relative.builds, half.builds);
+}
+
+// Skipping the bound's evaluation while it is known to be below the skin changes no decision: the
+// same builds at the same steps (the same trajectory, bit for bit), for fewer evaluations.
+TEST(VerletCriterion, SkippedBoundEvaluationsChangeNoDecision) {
+  const ShearRun skipping = shearedBlock(VerletCriterion::RelativeDisplacement, true);
+  const ShearRun every = shearedBlock(VerletCriterion::RelativeDisplacement, false);
+  std::printf(
+      "sheared block: bound evaluated %ld times, %ld tests skipped (%ld builds); without "
+      "skipping %ld evaluations (%ld builds)\n",
+      skipping.tests.evaluations, skipping.tests.skips, skipping.builds, every.tests.evaluations,
+      every.builds);
+  EXPECT_EQ(skipping.mismatches, 0);
+  EXPECT_EQ(skipping.builds, every.builds);
+  EXPECT_EQ(skipping.hash, every.hash);
+  EXPECT_EQ(every.tests.skips, 0);
+  EXPECT_GT(skipping.tests.skips, 0);
+  EXPECT_EQ(skipping.tests.evaluations + skipping.tests.skips, every.tests.evaluations);
+  EXPECT_LT(skipping.tests.evaluations, every.tests.evaluations);
+}
+
+// A bead moved by hand between steps (through World::particles()) is not covered by the drifts
+// the skipping counts: the next test evaluates the bound. Here a bead is put into contact with
+// one that was farther than the skin at the build, by a move shorter than the largest allowed
+// displacement, right after a build (when the bound is known to be zero).
+TEST(VerletCriterion, BeadMovedByHandIsSeenByTheNextListTest) {
+  MaterialSet ms = studyMeasuredSet();
+  WorldSettings s;
+  s.gravity.setZero();
+  s.timeStep = 2.0e-5;
+  World w(ms, s);
+  const double r = kBeadRadius;
+  // A row along x with gaps of 3.5 mm (more than the skin, less than the largest displacement
+  // before a rebuild, 1.5 skins), at rest.
+  const double gap = 3.5e-3;
+  for (int i = 0; i < 6; ++i)
+    w.particles().add(Eigen::Vector3d(i * (2.0 * r + gap), 0.0, 0.0), r, ms.particle.density);
+  w.step();
+  w.step();
+  ASSERT_EQ(w.diagnostics().listBuilds, 1);
+  ASSERT_EQ(w.diagnostics().contactsPP, 0);
+  ASSERT_EQ(w.neighbors().pairCount(), 0u);  // the gaps are wider than the skin
+  // Bead 2 moved 0.1 mm into bead 3, by gap + 0.1 mm (past half the skin: the list is tested).
+  w.particles().position[2].x() += gap + 1e-4;
+  w.step();
+  EXPECT_EQ(w.diagnostics().listBuilds, 2);
+  EXPECT_EQ(w.diagnostics().contactsPP, 1);
+  EXPECT_EQ(contactsBySweep(std::as_const(w).particles()), 1);
 }
 
 // Two rigid blocks (6 x 6 x 6 beads each, at rest inside) closing head-on at 1 m/s, their
@@ -205,7 +292,7 @@ TEST(VerletCriterion, BlocksClosingAcrossACellBoundaryAreSeen) {
   long mismatches = 0, contacts = 0;
   for (int step = 0; step < 300; ++step) {
     w.step();
-    const long brute = contactsBySweep(w.particles());
+    const long brute = contactsBySweep(std::as_const(w).particles());
     contacts += brute;
     if (brute != w.diagnostics().contactsPP && mismatches++ < 5)
       ADD_FAILURE() << "step " << step << ": engine evaluated " << w.diagnostics().contactsPP
