@@ -787,6 +787,20 @@ verlet::BeadArrays World::beadArrays() {
           flat(positionAtBuild_), p.mass.data(),    p.inertia.data()};
 }
 
+namespace {
+/// max(m, a[0], ..., a[n-1]), NaNs passed over, in eight running maxima the compiler keeps in
+/// vector registers (a single running maximum is a chain of dependent scalar compares).
+double largest(const double* a, std::size_t n, double m) {
+  double lane[8] = {m, m, m, m, m, m, m, m};
+  std::size_t k = 0;
+  for (; k + 8 <= n; k += 8)
+    for (int l = 0; l < 8; ++l) lane[l] = lane[l] < a[k + l] ? a[k + l] : lane[l];
+  for (; k < n; ++k) m = m < a[k] ? a[k] : m;
+  for (double v : lane) m = m < v ? v : m;
+  return m;
+}
+}  // namespace
+
 void World::firstHalfRange(std::size_t begin, std::size_t end, double& maxD2, double& maxV2) {
   const verlet::BeadArrays arrays = beadArrays();
   const bool edem = settings_.rollingModel == rolling::Model::Edem;
@@ -796,11 +810,10 @@ void World::firstHalfRange(std::size_t begin, std::size_t end, double& maxD2, do
   for (std::size_t from = begin; from < end; from += kPiece) {
     const std::size_t to = std::min(end, from + kPiece);
     verlet::firstHalf(arrays, from, to, settings_.timeStep, edem, displacement2, speed2);
-    for (std::size_t k = 0; k < to - from; ++k) {
-      maxD2 = std::max(maxD2, displacement2[k]);
-      // (NaN-safe: a speed that is not finite makes the drift so, and the bound is then computed.)
-      maxV2 = speed2[k] > maxV2 || speed2[k] != speed2[k] ? speed2[k] : maxV2;
-    }
+    // (A NaN is passed over, as std::max would: a bead whose state is not finite is retired at
+    // the end of its step, and the list built again.)
+    maxD2 = largest(displacement2, to - from, maxD2);
+    maxV2 = largest(speed2, to - from, maxV2);
   }
 }
 
@@ -818,7 +831,7 @@ void World::integrateFirstHalf() {
 void World::endFirstHalf() {
   maxDisplacement2_ = *std::max_element(threadMax_.begin(), threadMax_.end());
   double maxV2 = 0.0;
-  for (double v2 : threadMaxSpeed2_) maxV2 = v2 > maxV2 || v2 != v2 ? v2 : maxV2;
+  for (double v2 : threadMaxSpeed2_) maxV2 = std::max(maxV2, v2);
   // No bead moved farther than dt |v|max in this drift; a rounding allowance on top (x + dt v is
   // rounded to the position's last bit, 2.2e-16 relative).
   driftSinceBound_ += settings_.timeStep * std::sqrt(maxV2) * (1.0 + 1e-12) + 1e-15;
