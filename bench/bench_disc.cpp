@@ -352,6 +352,13 @@ int main(int argc, char** argv) {
         v.builds > 0 ? static_cast<double>(v.steps) / static_cast<double>(v.builds) : 0.0,
         buildsPerRound > 0 ? 1e3 * bp / buildsPerRound : 0.0, d.candidatePairsPerBead,
         d.cachePairsPerBead, static_cast<unsigned long long>(stateHash(v.world->particles())));
+    const discsim::World::BoundTests& b = v.world->boundTests();
+    const double evaluations = static_cast<double>(b.evaluations);
+    std::printf(
+        "       relative criterion since the start: %ld bound evaluations, %ld tests known "
+        "without (%.1f evaluations a build)\n",
+        b.evaluations, b.skips,
+        evaluations / static_cast<double>(std::max(v.world->diagnostics().listBuilds, 1L)));
   }
   return 0;
 }
