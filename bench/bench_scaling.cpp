@@ -29,15 +29,21 @@
 // At a fixed rpm the rim of a 1 m pan runs 2.9 times faster, the beads move further per step
 // and the Verlet list is rebuilt more often: a cost of the faster flow, not of the bead count.
 //
-//   bench_scaling [--beads 1000,5000,20000,100000] [--threads 1] [--settle 0.2] [--warmup 0.1]
+//   bench_scaling [--beads 1000,5000,20000,100000] [--threads 1,2] [--settle 0.2] [--warmup 0.1]
 //                 [--measure 0.04] [--similarity froude|rpm] [--broadphase sap|dbvt]
 //                 [--tiles 0] [--frame auto|lab|pan] [--skin 2e-3] [--verlet relative|half-skin]
-//                 [--rounds 1] [--cpu C] [--state-dir DIR]
+//                 [--rounds 1] [--cpu C] [--state-dir DIR] [--core-probe]
 //
 // --rounds K runs the sizes K times in turn and ends with each size's median rate and its median
 // share of the first size's rate: the host's speed drifts by 10-40 % over minutes, and a ratio
-// is only fair between runs made close together. --cpu C keeps every run on one core.
+// is only fair between runs made close together. --cpu C keeps every one-thread run on one core.
+// With several thread counts, each round runs every size at each count, and each share is of the
+// first size's rate at the same count. A bed that outgrows the caches gains more from a second
+// core (two L2 caches hold twice the beads) than a small one, whose step is short enough for the
+// threads' meeting points to count: the shares differ between thread counts, so both are shown.
 #include <malloc.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -209,7 +215,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
 int main(int argc, char** argv) {
   CLI::App app{"bench_scaling - particle-steps/s and memory from 1 000 to 100 000 beads"};
   std::vector<long> sizes{1000, 5000, 20000, 100000};
-  int threads = 1;
+  std::vector<int> threadCounts{1};
   int tiles = 0;
   int group = discsim::WorldSettings{}.broadphaseGroup;
   std::string broadphase = "sap";
@@ -239,7 +245,9 @@ int main(int argc, char** argv) {
                  "have closed in by the skin), half-skin (once any bead has moved half the skin)")
       ->check(CLI::IsMember({"relative", "half-skin"}))
       ->capture_default_str();
-  app.add_option("--threads", threads, "worker threads")
+  app.add_option("--threads", threadCounts,
+                 "worker threads (list: each round runs every size at each count)")
+      ->delimiter(',')
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   app.add_option("--tiles", tiles,
@@ -264,8 +272,15 @@ int main(int argc, char** argv) {
                  "within a round are side by side)")
       ->check(CLI::Range(1, 50))
       ->capture_default_str();
-  app.add_option("--cpu", cpu, "pin every run to this CPU (default: not pinned)")
+  app.add_option("--cpu", cpu,
+                 "pin every one-thread run to this CPU (default: not pinned; runs with more "
+                 "threads may use every CPU)")
       ->check(CLI::Range(0, CPU_SETSIZE - 1));
+  bool probeCores = false;
+  app.add_flag("--core-probe", probeCores,
+               "before and after the rounds, time a memory-bound loop on each CPU and a cache "
+               "line's round trip between CPUs (what a two-thread step pays at each meeting "
+               "point depends on how far apart the host put the vCPUs)");
   app.add_option("--skin", skin, "Verlet skin, m")
       ->check(CLI::Range(1e-5, 1e-2))
       ->capture_default_str();
@@ -285,96 +300,115 @@ int main(int argc, char** argv) {
   app.add_option("--measure", seconds, "timed simulated time, s")->capture_default_str();
   if (const auto code = discsim::parseCommandLine(app, argc, argv)) return *code;
 
-  if (cpu >= 0) {
-    // Every size on the same core: the host's cores differ in speed (and in their path to
-    // memory) by 10-25 % for minutes at a time, which would otherwise enter the ratios.
-    if (!discsim::bench::pinThisThread(cpu)) {
-      std::fprintf(stderr, "bench_scaling: --cpu %d: not one of the CPUs this process may use\n",
-                   cpu);
-      return 2;
-    }
+  cpu_set_t allowed;  // the CPUs runs with more than one thread may use
+  CPU_ZERO(&allowed);
+  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return 1;
+  if (cpu >= 0 && !CPU_ISSET(cpu, &allowed)) {
+    std::fprintf(stderr, "bench_scaling: --cpu %d: not one of the CPUs this process may use\n",
+                 cpu);
+    return 2;
   }
+  if (probeCores) discsim::bench::printCoreProbe("before");
   std::printf(
-      "%8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %8s %9s %10s %10s %10s %7s %7s %5s %3s "
+      "%3s %8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %8s %9s %10s %10s %10s %7s %7s %5s %3s "
       "%7s\n",
-      "beads", "D_m", "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead", "pw/bead",
-      "ns/contact", "steps/bld", "ms/bld", "prox/bld", "B/bead", "peakB/bead", "heapB/bead",
-      "force%", "build%", "frame", "sw", "pan/lab");
+      "thr", "beads", "D_m", "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead",
+      "pw/bead", "ns/contact", "steps/bld", "ms/bld", "prox/bld", "B/bead", "peakB/bead",
+      "heapB/bead", "force%", "build%", "frame", "sw", "pan/lab");
   std::fflush(stdout);
-  // rates[s][round], perContact[s][round], share[s][round] (% of the round's first size's rate)
-  std::vector<std::vector<double>> rates(sizes.size()), perContact(sizes.size()),
-      share(sizes.size());
+  // rates[t][s][round], perContact[t][s][round], share[t][s][round] (% of the round's first
+  // size's rate at thread count t)
+  const std::size_t counts = threadCounts.size();
+  std::vector<std::vector<std::vector<double>>> rates(
+      counts, std::vector<std::vector<double>>(sizes.size())),
+      perContact = rates, share = rates;
   for (int round = 0; round < rounds; ++round) {
-    double reference = 0.0, referenceContact = 0.0;
-    for (std::size_t s = 0; s < sizes.size(); ++s) {
-      const long target = sizes[s];
-      int fds[2];
-      if (pipe(fds) != 0) return 1;
-      const pid_t child = fork();
-      if (child == 0) {
-        close(fds[0]);
-        Result r{};
-        try {
-          r = measure(target, threads, settle, warmup, seconds,
-                      broadphase == "dbvt" ? discsim::BroadphaseKind::DynamicTree
-                                           : discsim::BroadphaseKind::SweepAndPrune,
-                      similarity == "froude",
-                      frame == "lab"   ? discsim::BroadphaseFrame::Lab
-                      : frame == "pan" ? discsim::BroadphaseFrame::Pan
-                                       : discsim::BroadphaseFrame::Auto,
-                      tiles, group, static_cast<std::size_t>(keepArraysBelow), skin,
-                      verlet == "half-skin" ? discsim::VerletCriterion::HalfSkin
-                                            : discsim::VerletCriterion::RelativeDisplacement,
-                      reorderEvery, stateDir);
-        } catch (const std::exception& e) {
-          // A saved state that cannot be read or written (--state-dir) is bad input.
-          std::fprintf(stderr, "bench_scaling: %ld beads: %s\n", target, e.what());
-          _exit(2);
+    for (std::size_t t = 0; t < counts; ++t) {
+      const int threads = threadCounts[t];
+      double reference = 0.0, referenceContact = 0.0;
+      for (std::size_t s = 0; s < sizes.size(); ++s) {
+        const long target = sizes[s];
+        int fds[2];
+        if (pipe(fds) != 0) return 1;
+        const pid_t child = fork();
+        if (child == 0) {
+          close(fds[0]);
+          // A one-thread run on --cpu: the host's cores differ in speed (and in their path to
+          // memory) by 10-25 % for minutes at a time, which would otherwise enter the ratios.
+          // More threads get every CPU the process may use.
+          if (threads == 1 && cpu >= 0) {
+            if (!discsim::bench::pinThisThread(cpu)) _exit(1);
+          } else if (pthread_setaffinity_np(pthread_self(), sizeof allowed, &allowed) != 0) {
+            _exit(1);
+          }
+          Result r{};
+          try {
+            r = measure(target, threads, settle, warmup, seconds,
+                        broadphase == "dbvt" ? discsim::BroadphaseKind::DynamicTree
+                                             : discsim::BroadphaseKind::SweepAndPrune,
+                        similarity == "froude",
+                        frame == "lab"   ? discsim::BroadphaseFrame::Lab
+                        : frame == "pan" ? discsim::BroadphaseFrame::Pan
+                                         : discsim::BroadphaseFrame::Auto,
+                        tiles, group, static_cast<std::size_t>(keepArraysBelow), skin,
+                        verlet == "half-skin" ? discsim::VerletCriterion::HalfSkin
+                                              : discsim::VerletCriterion::RelativeDisplacement,
+                        reorderEvery, stateDir);
+          } catch (const std::exception& e) {
+            // A saved state that cannot be read or written (--state-dir) is bad input.
+            std::fprintf(stderr, "bench_scaling: %ld beads: %s\n", target, e.what());
+            _exit(2);
+          }
+          if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(1);
+          _exit(0);
         }
-        if (write(fds[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r)) _exit(1);
-        _exit(0);
+        close(fds[1]);
+        Result r{};
+        const bool ok = read(fds[0], &r, sizeof r) == static_cast<ssize_t>(sizeof r);
+        close(fds[0]);
+        int status = 0;
+        waitpid(child, &status, 0);
+        if (!ok) {
+          std::fprintf(stderr, "bench_scaling: the run with %ld beads failed\n", target);
+          return WIFEXITED(status) && WEXITSTATUS(status) == 2 ? 2 : 1;
+        }
+        if (reference == 0.0) reference = r.rate, referenceContact = r.nsPerContact;
+        std::printf(
+            "%3d %8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %8.1f %9.1f "
+            "%10.0f %10.0f %10.0f %7.1f %7.1f %5s %3.0f %7.2f  "
+            "(%.0f %% of the first's rate; %.0f %% of its speed per contact)\n",
+            threads, r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep,
+            r.pairsPerBead, r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.msPerBuild,
+            r.proxiesPerBuild, r.residentPerBead, r.peakPerBead, r.heapPerBead, r.forceShare,
+            r.buildShare, r.panFrame > 0.0 ? "pan" : "lab", r.frameSwitches, r.motionRatio,
+            100.0 * r.rate / reference,
+            r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
+        std::fflush(stdout);
+        rates[t][s].push_back(1e-6 * r.rate);
+        perContact[t][s].push_back(r.nsPerContact);
+        share[t][s].push_back(100.0 * r.rate / reference);
       }
-      close(fds[1]);
-      Result r{};
-      const bool ok = read(fds[0], &r, sizeof r) == static_cast<ssize_t>(sizeof r);
-      close(fds[0]);
-      int status = 0;
-      waitpid(child, &status, 0);
-      if (!ok) {
-        std::fprintf(stderr, "bench_scaling: the run with %ld beads failed\n", target);
-        return WIFEXITED(status) && WEXITSTATUS(status) == 2 ? 2 : 1;
-      }
-      if (reference == 0.0) reference = r.rate, referenceContact = r.nsPerContact;
-      std::printf(
-          "%8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %8.1f %9.1f "
-          "%10.0f %10.0f %10.0f %7.1f %7.1f %5s %3.0f %7.2f  "
-          "(%.0f %% of the first's rate; %.0f %% of its speed per contact)\n",
-          r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep, r.pairsPerBead,
-          r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.msPerBuild,
-          r.proxiesPerBuild, r.residentPerBead, r.peakPerBead, r.heapPerBead, r.forceShare,
-          r.buildShare, r.panFrame > 0.0 ? "pan" : "lab", r.frameSwitches, r.motionRatio,
-          100.0 * r.rate / reference,
-          r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
-      std::fflush(stdout);
-      rates[s].push_back(1e-6 * r.rate);
-      perContact[s].push_back(r.nsPerContact);
-      share[s].push_back(100.0 * r.rate / reference);
     }
   }
+  if (probeCores) discsim::bench::printCoreProbe("after");
   if (rounds > 1) {
-    std::printf("\nmedians over %d rounds (each round runs every size once, in order)%s\n", rounds,
-                cpu >= 0 ? (" on cpu " + std::to_string(cpu)).c_str() : "");
-    std::printf("%8s %11s %15s %10s %12s %s\n", "beads", "Mpsteps/s", "min-max", "ns/contact",
-                "% of first", "(each round's % of its first size)");
-    for (std::size_t s = 0; s < sizes.size(); ++s) {
-      const auto [lo, hi] = std::minmax_element(rates[s].begin(), rates[s].end());
-      std::string perRound;
-      for (double v : share[s])
-        perRound += (perRound.empty() ? "" : " ") + std::to_string(std::lround(v));
-      std::printf("%8ld %11.2f %7.2f-%-7.2f %10.1f %12.0f (%s)\n", sizes[s],
-                  discsim::bench::median(rates[s]), *lo, *hi, discsim::bench::median(perContact[s]),
-                  discsim::bench::median(share[s]), perRound.c_str());
-    }
+    std::printf(
+        "\nmedians over %d rounds (each round runs every size once, in order, at each thread "
+        "count)%s\n",
+        rounds, cpu >= 0 ? (", one-thread runs on cpu " + std::to_string(cpu)).c_str() : "");
+    std::printf("%3s %8s %11s %15s %10s %12s %s\n", "thr", "beads", "Mpsteps/s", "min-max",
+                "ns/contact", "% of first", "(each round's % of its first size)");
+    for (std::size_t t = 0; t < counts; ++t)
+      for (std::size_t s = 0; s < sizes.size(); ++s) {
+        const auto [lo, hi] = std::minmax_element(rates[t][s].begin(), rates[t][s].end());
+        std::string perRound;
+        for (double v : share[t][s])
+          perRound += (perRound.empty() ? "" : " ") + std::to_string(std::lround(v));
+        std::printf("%3d %8ld %11.2f %7.2f-%-7.2f %10.1f %12.0f (%s)\n", threadCounts[t], sizes[s],
+                    discsim::bench::median(rates[t][s]), *lo, *hi,
+                    discsim::bench::median(perContact[t][s]), discsim::bench::median(share[t][s]),
+                    perRound.c_str());
+      }
   }
   return 0;
 }
