@@ -32,15 +32,17 @@
 //   bench_scaling [--beads 1000,5000,20000,100000] [--threads 1,2] [--settle 0.2] [--warmup 0.1]
 //                 [--measure 0.04] [--similarity froude|rpm] [--broadphase sap|dbvt]
 //                 [--tiles 0] [--frame auto|lab|pan] [--skin 2e-3] [--verlet relative|half-skin]
-//                 [--rounds 1] [--cpu C] [--state-dir DIR] [--core-probe]
+//                 [--rounds 1] [--cpu C] [--state-dir DIR] [--core-probe] [--reference 5000]
 //
 // --rounds K runs the sizes K times in turn and ends with each size's median rate and its median
-// share of the first size's rate: the host's speed drifts by 10-40 % over minutes, and a ratio
-// is only fair between runs made close together. --cpu C keeps every one-thread run on one core.
-// With several thread counts, each round runs every size at each count, and each share is of the
-// first size's rate at the same count. A bed that outgrows the caches gains more from a second
-// core (two L2 caches hold twice the beads) than a small one, whose step is short enough for the
-// threads' meeting points to count: the shares differ between thread counts, so both are shown.
+// share of the reference size's rate (--reference: 5 000 beads, the size the target is
+// set against, when listed): the host's speed drifts by 10-40 % over minutes, and a ratio is only
+// fair between runs made close together. --cpu C keeps every one-thread run on one core. With
+// several thread counts, each round runs every size at each count, and each share is of the
+// reference size's rate at the same count. A bed that outgrows the caches gains more from a
+// second core (two L2 caches hold twice the beads) than a small one, whose step is short enough
+// for the threads' meeting points to count: the shares differ between thread counts, so both are
+// shown.
 #include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
@@ -276,6 +278,10 @@ int main(int argc, char** argv) {
                  "pin every one-thread run to this CPU (default: not pinned; runs with more "
                  "threads may use every CPU)")
       ->check(CLI::Range(0, CPU_SETSIZE - 1));
+  long referenceBeads = 0;
+  app.add_option("--reference", referenceBeads,
+                 "the size the medians' shares are of, one of --beads (default: 5000 when listed, "
+                 "the size the issue's scaling target is set against; else the first)");
   bool probeCores = false;
   app.add_flag("--core-probe", probeCores,
                "before and after the rounds, time a memory-bound loop on each CPU and a cache "
@@ -300,6 +306,15 @@ int main(int argc, char** argv) {
   app.add_option("--measure", seconds, "timed simulated time, s")->capture_default_str();
   if (const auto code = discsim::parseCommandLine(app, argc, argv)) return *code;
 
+  if (referenceBeads == 0)
+    referenceBeads = std::find(sizes.begin(), sizes.end(), 5000L) != sizes.end() ? 5000 : sizes[0];
+  const auto referenceAt = std::find(sizes.begin(), sizes.end(), referenceBeads);
+  if (referenceAt == sizes.end()) {
+    std::fprintf(stderr, "bench_scaling: --reference %ld: not one of the sizes in --beads\n",
+                 referenceBeads);
+    return 2;
+  }
+  const std::size_t ref = static_cast<std::size_t>(referenceAt - sizes.begin());
   cpu_set_t allowed;  // the CPUs runs with more than one thread may use
   CPU_ZERO(&allowed);
   if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return 1;
@@ -316,12 +331,11 @@ int main(int argc, char** argv) {
       "pw/bead", "ns/contact", "steps/bld", "ms/bld", "prox/bld", "B/bead", "peakB/bead",
       "heapB/bead", "force%", "build%", "frame", "sw", "pan/lab");
   std::fflush(stdout);
-  // rates[t][s][round], perContact[t][s][round], share[t][s][round] (% of the round's first
-  // size's rate at thread count t)
+  // rates[t][s][round] and perContact[t][s][round] at thread count t
   const std::size_t counts = threadCounts.size();
   std::vector<std::vector<std::vector<double>>> rates(
       counts, std::vector<std::vector<double>>(sizes.size())),
-      perContact = rates, share = rates;
+      perContact = rates;
   for (int round = 0; round < rounds; ++round) {
     for (std::size_t t = 0; t < counts; ++t) {
       const int threads = threadCounts[t];
@@ -386,7 +400,6 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
         rates[t][s].push_back(1e-6 * r.rate);
         perContact[t][s].push_back(r.nsPerContact);
-        share[t][s].push_back(100.0 * r.rate / reference);
       }
     }
   }
@@ -396,17 +409,22 @@ int main(int argc, char** argv) {
         "\nmedians over %d rounds (each round runs every size once, in order, at each thread "
         "count)%s\n",
         rounds, cpu >= 0 ? (", one-thread runs on cpu " + std::to_string(cpu)).c_str() : "");
+    const std::string shareHead = "% of " + std::to_string(referenceBeads);
     std::printf("%3s %8s %11s %15s %10s %12s %s\n", "thr", "beads", "Mpsteps/s", "min-max",
-                "ns/contact", "% of first", "(each round's % of its first size)");
+                "ns/contact", shareHead.c_str(),
+                ("(each round's " + shareHead + " in the same round)").c_str());
     for (std::size_t t = 0; t < counts; ++t)
       for (std::size_t s = 0; s < sizes.size(); ++s) {
         const auto [lo, hi] = std::minmax_element(rates[t][s].begin(), rates[t][s].end());
+        std::vector<double> share;  // % of the reference size's rate, round by round
         std::string perRound;
-        for (double v : share[t][s])
-          perRound += (perRound.empty() ? "" : " ") + std::to_string(std::lround(v));
+        for (std::size_t k = 0; k < rates[t][s].size(); ++k) {
+          share.push_back(100.0 * rates[t][s][k] / rates[t][ref][k]);
+          perRound += (perRound.empty() ? "" : " ") + std::to_string(std::lround(share.back()));
+        }
         std::printf("%3d %8ld %11.2f %7.2f-%-7.2f %10.1f %12.0f (%s)\n", threadCounts[t], sizes[s],
                     discsim::bench::median(rates[t][s]), *lo, *hi,
-                    discsim::bench::median(perContact[t][s]), discsim::bench::median(share[t][s]),
+                    discsim::bench::median(perContact[t][s]), discsim::bench::median(share),
                     perRound.c_str());
       }
   }
