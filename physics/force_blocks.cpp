@@ -58,16 +58,52 @@ void ForceBlocks::build(std::size_t n, const NeighborList& list, int levels) {
   };
   std::uint64_t total = 0;
   for (std::size_t i = 0; i < n; ++i) total += weight(i);
-  blockStart.assign(blocks + 1, static_cast<int>(n));
-  blockStart[0] = 0;
-  {
-    std::uint64_t sum = 0;
+  // Cuts the beads into blocks whose weights plus extra[b] are about equal (extra: none, or the
+  // deferred beads' cost below).
+  auto cut = [&](const std::vector<std::uint64_t>& extra) {
+    std::uint64_t all = total;
+    for (std::uint64_t e : extra) all += e;
+    blockStart.assign(blocks + 1, static_cast<int>(n));
+    blockStart[0] = 0;
+    // Block b starts where the weight before it reaches b / K of everything less the extras of
+    // the blocks before it.
+    std::uint64_t sum = 0, extraBefore = extra[0];
     std::size_t b = 1;
     for (std::size_t i = 0; i < n && b < blocks; ++i) {
-      while (b < blocks && sum * blocks >= total * b) blockStart[b++] = static_cast<int>(i);
+      while (b < blocks && (sum + extraBefore) * blocks >= all * b) {
+        blockStart[b] = static_cast<int>(i);
+        extraBefore += extra[b++];
+      }
       sum += weight(i);
     }
+  };
+  cut(std::vector<std::uint64_t>(blocks, 0));
+  indexCrossPairs(n, list);
+  if (blocks == 1) return;
+  // A bead with a cross pair from a block below is finished (its second half-step) after all
+  // blocks when they run side by side, and its block's rows work on the lines at the boundary
+  // that the thread below reads too. On two threads with the vCPUs far apart, at FD 5 % the upper
+  // of two blocks took 203 us a step against the lower's 175 us with 182 such beads (about 150 ns
+  // each, some 16 candidate pairs' worth), and at FD 2 % 79 against 73 us with 82 (about 9
+  // pairs' worth): bench/results/performance-block-balance-2026-12-22.md. So the blocks are cut
+  // again, once, with kDeferredWeight for each deferred bead of the first cut (a function of the
+  // list alone, as before: the same blocks for any thread count). The extra is capped at a quarter
+  // of a block's share: in a bead order that is not spatial, nearly every bead of an upper block
+  // has a cross pair, and the uncapped extra would empty it.
+  std::vector<std::uint64_t> extra(blocks, 0);
+  const std::uint64_t cap = total / (4 * blocks);
+  for (std::size_t b = 1; b < blocks; ++b) {
+    for (int j = blockStart[b]; j < blockStart[b + 1]; ++j)
+      if (crossStart[static_cast<std::size_t>(j)] != crossStart[static_cast<std::size_t>(j) + 1])
+        extra[b] += kDeferredWeight;
+    extra[b] = std::min(extra[b], cap);
   }
+  cut(extra);
+  indexCrossPairs(n, list);
+}
+
+void ForceBlocks::indexCrossPairs(std::size_t n, const NeighborList& list) {
+  const std::size_t rows = list.rowStart.empty() ? 0 : std::min(n, list.rowStart.size() - 1);
   // The block of bead i: blocks are contiguous ranges, found by a short walk.
   auto blockOf = [&](std::size_t i, std::size_t from) {
     while (static_cast<std::size_t>(blockStart[from + 1]) <= i) ++from;

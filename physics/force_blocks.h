@@ -2,8 +2,9 @@
 // A fixed split of the beads into blocks that fixes the order in which each bead sums its contact
 // forces, whatever the number of threads.
 //
-// Blocks are 2^levels contiguous ranges of bead indices with about equal work (beads and
-// candidate pairs), cut anew at each list build from the list alone. World keeps the bead arrays in
+// Blocks are 2^levels contiguous ranges of bead indices with about equal work (beads, candidate
+// pairs, and the beads a block finishes after the others), cut anew at each list build from the
+// list alone. World keeps the bead arrays in
 // a spatial order (spatialOrder, re-applied every few list builds), so each block is a compact
 // region of the bed and few pairs cross between blocks. A pair (i, j) of the Verlet list (i < j)
 // is "cross" when i and j sit in different blocks.
@@ -27,6 +28,10 @@
 namespace discsim {
 
 struct ForceBlocks {
+  /// The work counted for a bead finished after the other blocks (one with a cross pair from a
+  /// block below), in candidate pairs, on top of its own 2 (ForceBlocks::build).
+  static constexpr std::uint64_t kDeferredWeight = 12;
+
   std::vector<int> blockStart;  ///< first bead of each block, then N                 (K+1)
   std::vector<int> crossStart;  ///< CSR offsets into crossPair, per partner j        (N+1)
   std::vector<int> crossPair;   ///< cross pairs k of each partner j, by increasing i (C)
@@ -45,8 +50,12 @@ struct ForceBlocks {
   }
 
   /// Splits n beads into 2^levels ranges (levels in [0, 7]) of about equal work for `list`
-  /// and indexes its cross pairs.
+  /// (counting the beads each block must finish after the others) and indexes its cross pairs.
   void build(std::size_t n, const NeighborList& list, int levels);
+
+ private:
+  /// crossStart and crossPair for the current blockStart.
+  void indexCrossPairs(std::size_t n, const NeighborList& list);
 };
 
 /// A spatial order of the beads, as oldOfNew (the bead to put at each index): the beads are

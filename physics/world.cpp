@@ -1376,12 +1376,49 @@ void World::computeForces() {
   // (addCrossShares) and their second half-step, now that every block is done. (Blocks run in
   // order add them in the loop above; without finishInForces_ prepare adds them.)
   if (finish && !inOrder) {
+    // The blocks' deferred beads, shared out evenly between the threads (a bead's finish is its
+    // own arithmetic, the same on any thread): they are all the upper blocks', and on their
+    // threads alone they left the lowest block's thread idle for their whole pass. Their state was
+    // read by the thread of the block below (their cross pairs) and their slots written by it, so
+    // whichever thread finishes one, most of its lines come from the other core (several hundred
+    // ns each when the host puts the vCPUs far apart). They are prefetched a few beads ahead (the
+    // state with intent to write), and runs of consecutive beads are finished together (the same
+    // arithmetic, bead by bead, as one at a time).
+    deferredAll_.clear();
+    for (const auto& s : scratch_)
+      deferredAll_.insert(deferredAll_.end(), s->deferred.begin(), s->deferred.end());
+    const std::size_t count = deferredAll_.size();
+    const std::size_t team = static_cast<std::size_t>(pool_->size());
     pool_->run(
         [&](int thread) {
-          for (int i : scratch_[static_cast<std::size_t>(thread)]->deferred)
-            finishBeads(static_cast<std::size_t>(i), static_cast<std::size_t>(i) + 1, thread);
+          const std::size_t t = static_cast<std::size_t>(thread);
+          const std::size_t begin = count * t / team, end = count * (t + 1) / team;
+          const int* deferred = deferredAll_.data();
+          ParticleStore& p = particles_;
+          auto prefetchBead = [&](std::size_t d) {
+            const std::size_t j = static_cast<std::size_t>(deferred[d]);
+            __builtin_prefetch(p.position[j].data(), 1);
+            __builtin_prefetch(p.velocity[j].data(), 1);
+            __builtin_prefetch(p.angularVelocity[j].data(), 1);
+            __builtin_prefetch(p.force[j].data(), 1);
+            __builtin_prefetch(p.torque[j].data(), 1);
+            const std::size_t first = static_cast<std::size_t>(blocks_.crossStart[j]);
+            const std::size_t last = static_cast<std::size_t>(blocks_.crossStart[j + 1]) - 1;
+            __builtin_prefetch(&crossForce_[first]);
+            __builtin_prefetch(&crossForce_[last]);
+          };
+          constexpr std::size_t kAhead = 8;
+          for (std::size_t d = begin; d < std::min(begin + kAhead, end); ++d) prefetchBead(d);
+          for (std::size_t d = begin; d < end;) {
+            std::size_t e = d + 1;
+            while (e < end && deferred[e] == deferred[e - 1] + 1) ++e;
+            for (std::size_t a = d + kAhead; a < std::min(e + kAhead, end); ++a) prefetchBead(a);
+            finishBeads(static_cast<std::size_t>(deferred[d]),
+                        static_cast<std::size_t>(deferred[e - 1]) + 1, thread);
+            d = e;
+          }
         },
-        std::min(pool_->size(), blocks_.count()));
+        pool_->size());
   }
 
   // The threads' diagnostics, combined in thread order (maxima and counts do not depend on it;

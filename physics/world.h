@@ -312,6 +312,7 @@ class World {
     std::vector<int> deferred;  ///< beads whose second half-step waits for the other blocks
   };
   std::vector<std::unique_ptr<ThreadScratch>> scratch_;  ///< (threads)
+  std::vector<int> deferredAll_;  ///< the threads' deferred beads, in thread order (a step's)
   std::vector<std::uint8_t> beadStatus_;  ///< (N) 1 = non-finite, 2 = left the pan, this step
   /// The second half-step's inputs for this step (prepareSecondHalf).
   struct SecondHalfInputs {

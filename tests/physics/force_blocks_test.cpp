@@ -94,6 +94,33 @@ TEST(ForceBlocks, SpatialOrderKeepsFewPairsAcrossBlocks) {
   EXPECT_GT(sortedFour, sortedTwo);
 }
 
+// The blocks are cut for equal work counting the beads an upper block finishes after the others
+// (those with a cross pair from below): the lower block takes more beads and pairs, by about
+// kDeferredWeight for each such bead of the upper one.
+TEST(ForceBlocks, LowerBlockTakesTheUpperBlocksDeferredBeadsWork) {
+  const std::size_t n = 4000;
+  std::vector<Eigen::Vector3d> x = randomCloud(n, 8), sorted(n);
+  const std::vector<int> order = spatialOrder(x, std::vector<std::uint8_t>(n, 0));
+  for (std::size_t k = 0; k < n; ++k) sorted[k] = x[static_cast<std::size_t>(order[k])];
+  NeighborList list;
+  list.rebuild(n, closePairs(sorted, 0.035));
+  ForceBlocks blocks;
+  blocks.build(n, list, 1);
+  ASSERT_EQ(blocks.count(), 2);
+  double work[2] = {0.0, 0.0};  // 2 a bead and 1 a candidate pair of its row, per block
+  double deferred = 0.0;        // beads of block 1 with a cross pair
+  for (std::size_t i = 0; i < n; ++i) {
+    const int b = static_cast<int>(i) < blocks.blockStart[1] ? 0 : 1;
+    work[b] += 2.0 + (list.rowStart[i + 1] - list.rowStart[i]);
+    if (b == 1 && blocks.crossStart[i] != blocks.crossStart[i + 1]) deferred += 1.0;
+  }
+  ASSERT_GT(deferred, 50.0);
+  const double extra = static_cast<double>(ForceBlocks::kDeferredWeight) * deferred;
+  // Without the deferred beads' cost the two blocks' work would differ by one bead's at most.
+  EXPECT_NEAR(work[0] - work[1], extra, 0.2 * extra);
+  EXPECT_GT(work[0] - work[1], 0.5 * extra);
+}
+
 TEST(ForceBlocks, CrossPairsAreIndexedByPartnerInRowOrder) {
   const std::size_t n = 300;
   const std::vector<Eigen::Vector3d> x = randomCloud(n, 6);
