@@ -78,8 +78,10 @@ void ForceBlocks::build(std::size_t n, const NeighborList& list, int levels) {
     }
   };
   cut(std::vector<std::uint64_t>(blocks, 0));
-  indexCrossPairs(n, list);
-  if (blocks == 1) return;
+  if (blocks == 1) {
+    indexCrossPairs(n, list);
+    return;
+  }
   // A bead with a cross pair from a block below is finished (its second half-step) after all
   // blocks when they run side by side, and its block's rows work on the lines at the boundary
   // that the thread below reads too. On two threads with the vCPUs far apart, at FD 5 % the upper
@@ -90,12 +92,20 @@ void ForceBlocks::build(std::size_t n, const NeighborList& list, int levels) {
   // list alone, as before: the same blocks for any thread count). The extra is capped at a quarter
   // of a block's share: in a bead order that is not spatial, nearly every bead of an upper block
   // has a cross pair, and the uncapped extra would empty it.
+  std::vector<std::uint8_t> deferred(n, 0);  // has a cross pair from a block below
+  for (std::size_t i = 0, bi = 0; i < rows; ++i) {
+    while (static_cast<std::size_t>(blockStart[bi + 1]) <= i) ++bi;
+    const int end = blockStart[bi + 1];
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+      const int j = list.partner[static_cast<std::size_t>(k)];
+      if (j >= end) deferred[static_cast<std::size_t>(j)] = 1;
+    }
+  }
   std::vector<std::uint64_t> extra(blocks, 0);
   const std::uint64_t cap = total / (4 * blocks);
   for (std::size_t b = 1; b < blocks; ++b) {
     for (int j = blockStart[b]; j < blockStart[b + 1]; ++j)
-      if (crossStart[static_cast<std::size_t>(j)] != crossStart[static_cast<std::size_t>(j) + 1])
-        extra[b] += kDeferredWeight;
+      extra[b] += deferred[static_cast<std::size_t>(j)] != 0 ? kDeferredWeight : 0;
     extra[b] = std::min(extra[b], cap);
   }
   cut(extra);
