@@ -4,10 +4,9 @@
 //
 // Blocks are 2^levels contiguous ranges of bead indices with about equal work (beads, candidate
 // pairs, and the beads a block finishes after the others), cut anew at each list build from the
-// list alone. World keeps the bead arrays in
-// a spatial order (spatialOrder, re-applied every few list builds), so each block is a compact
-// region of the bed and few pairs cross between blocks. A pair (i, j) of the Verlet list (i < j)
-// is "cross" when i and j sit in different blocks.
+// list alone. World keeps the bead arrays in a spatial order (spatialOrder, re-applied every few
+// list builds), so each block is a compact region of the bed and few pairs cross between blocks.
+// A pair (i, j) of the Verlet list (i < j) is "cross" when i and j sit in different blocks.
 //
 // The force order this gives (World::computeForces): a block's thread visits its rows in order;
 // each pair is evaluated by the thread of its row bead i, which adds it to i at once, and to j at
