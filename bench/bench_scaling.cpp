@@ -4,9 +4,12 @@
 // the study's depth-to-diameter ratio (1 m diameter at 100 000 beads). Each size runs in its own
 // child process so that its peak memory (getrusage maxrss) is its own. Memory per bead: the
 // resident size after the timed steps, and the peak (filling builds every lattice site of the
-// pan for a moment), each less the process's size before building the world, over N; and the
-// heap the world holds after the timed steps (malloc's bytes in use, heapB/bead), which the
-// resident size overstates when freed memory of the filling stays mapped.
+// pan for a moment, and loading a saved state holds the old and the new state together), each
+// less the process's size before building the world, over N; the peak during the timed steps
+// alone (stepPeakB/bead: the list builds' arrays on top of the running state, what a long run
+// needs once it is going; the kernel's high-water mark reset before them); and the heap the
+// world holds after the timed steps (malloc's bytes in use, heapB/bead), which the resident size
+// overstates when freed memory of the filling stays mapped.
 //
 // pp/bead and pw/bead: bead-bead contacts per bead (each once, as contacts_per_bead in a run's
 // results) and bead-wall contacts per bead, averaged over the timed steps; a deeper bed in a
@@ -82,6 +85,27 @@ long currentRssKiB() {
   return resident * (sysconf(_SC_PAGESIZE) / 1024);
 }
 
+/// The resident high-water mark (VmHWM), KiB; -1 when /proc does not give it.
+long highWaterKiB() {
+  long kib = -1;
+  if (FILE* f = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "VmHWM: %ld", &kib) == 1) break;
+    std::fclose(f);
+  }
+  return kib;
+}
+
+/// Sets the high-water mark back to the present resident size (Linux 4.0 and later); false
+/// when the kernel refuses.
+bool resetHighWater() {
+  FILE* f = std::fopen("/proc/self/clear_refs", "w");
+  if (!f) return false;
+  const bool ok = std::fputs("5", f) >= 0;
+  return std::fclose(f) == 0 && ok;
+}
+
 double heapInUseBytes() {
   const struct mallinfo2 m = mallinfo2();
   return static_cast<double>(m.uordblks + m.hblkhd);
@@ -92,8 +116,8 @@ constexpr double kUntimedAfterWarmup = 0.01;
 
 struct Result {
   double beads, diameter, rpm, firstStep, rate, usPerStep, pairsPerBead, ppPerBead, pwPerBead,
-      nsPerContact, stepsPerBuild, msPerBuild, proxiesPerBuild, peakPerBead, residentPerBead,
-      heapPerBead, forceShare, buildShare;
+      nsPerContact, stepsPerBuild, msPerBuild, proxiesPerBuild, peakPerBead, stepPeakPerBead,
+      residentPerBead, heapPerBead, forceShare, buildShare;
   // The broadphase frame at the end (BroadphaseFrameChoice): pan (1) or lab (0), the changes of
   // frame in the timed steps, and the pan frame's motion / the lab's at the last build.
   double panFrame, frameSwitches, motionRatio;
@@ -125,12 +149,6 @@ Result measure(long target, int threads, double settle, double warmup, double se
   const long before = currentRssKiB();
   const double heapBefore = heapInUseBytes();
   auto world = discsim::makeDiscWorld(c);
-  // The first step makes the broadphase and inserts every bead: a start-up cost of each run
-  // (and of each restart from a checkpoint).
-  const auto s0 = std::chrono::steady_clock::now();
-  world->step();
-  const double firstStep =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
   // The state after the warm-up, kept in --state-dir under a name that holds what it depends on
   // (the frame, tiles, threads and kept arrays do not change the trajectory; the skin and the
   // Verlet criterion change only its last bits, so runs with others start from the same state).
@@ -140,13 +158,31 @@ Result measure(long target, int threads, double settle, double warmup, double se
   const std::string statePath = stateDir.empty() ? std::string() : stateDir + name;
   std::ifstream cached;
   if (!statePath.empty()) cached.open(statePath, std::ios::binary);
+  // Untimed steps after the warm-up, loaded or not: the list is built again at the first (the
+  // state may come from a run with another skin), a loaded world makes its broadphase there and
+  // picks its frame over the next few builds.
+  long untimed = std::lround(kUntimedAfterWarmup / c.world.timeStep);
+  // The first step makes the broadphase and inserts every bead: a start-up cost of each run
+  // (and of each restart from a checkpoint).
+  auto timedFirstStep = [&] {
+    const auto s0 = std::chrono::steady_clock::now();
+    world->step();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+  };
+  double firstStep = 0.0;
   if (cached.is_open()) {
+    // Loaded into the world just filled, before any step, as `discsim run --resume` does: the
+    // peak then holds the filled beads and the loaded state, not a stepped world's lists too.
     try {
       world->loadState(cached);
     } catch (const std::exception& e) {
       throw std::runtime_error(statePath + ": " + e.what() + " (remove it to make it again)");
     }
+    world->invalidateNeighbors();
+    firstStep = timedFirstStep();
+    --untimed;
   } else {
+    firstStep = timedFirstStep();
     discsim::settleBed(*world, c);
     world->disc()->setAngularSpeed(c.spinSpeed);
     world->advance(warmup);
@@ -159,16 +195,15 @@ Result measure(long target, int threads, double settle, double warmup, double se
       }
       std::filesystem::rename(part, statePath);
     }
+    world->invalidateNeighbors();
   }
-  // Untimed steps after the warm-up, loaded or not: the list is built again at the first (the
-  // state may come from a run with another skin), a loaded world makes its broadphase there and
-  // picks its frame over the next few builds.
-  world->invalidateNeighbors();
-  world->advance(kUntimedAfterWarmup);
+  world->advanceSteps(untimed);
   const discsim::StepDiagnostics d0 = world->diagnostics();
   const discsim::BroadphaseStats b0 = world->broadphaseStats();
   const long switches0 = world->broadphaseFrame().switches;
   const long steps = std::max(1L, std::lround(seconds / c.world.timeStep));
+  const long wholePeak = maxRssKiB();  // kept: the reset below also lowers getrusage's figure
+  const bool highWaterReset = resetHighWater();
   const auto t0 = std::chrono::steady_clock::now();
   double pp = 0.0, pw = 0.0;  // contacts summed over the timed steps
   world->advanceSteps(steps, [&] {
@@ -182,34 +217,37 @@ Result measure(long target, int threads, double settle, double warmup, double se
   const discsim::BroadphaseStats& b = world->broadphaseStats();
   const double n = static_cast<double>(world->particles().size());
   const long builds = d.listBuilds - d0.listBuilds;
-  return {n,
-          2.0 * c.disc.radius,
-          rpm,
-          firstStep,
-          n * static_cast<double>(steps) / wall,
-          1e6 * wall / static_cast<double>(steps),
-          d.candidatePairsPerBead,
-          pp / (n * static_cast<double>(steps)),
-          pw / (n * static_cast<double>(steps)),
-          pp + pw > 0.0 ? 1e9 * wall / (pp + pw) : 0.0,
-          builds > 0 ? static_cast<double>(steps) / static_cast<double>(builds) : 0.0,
-          builds > 0
-              ? 1e3 * (d.broadphaseSeconds - d0.broadphaseSeconds) / static_cast<double>(builds)
-              : 0.0,
-          builds > 0 ? static_cast<double>(b.proxiesAdded - b0.proxiesAdded + b.proxiesRemoved -
-                                           b0.proxiesRemoved) /
-                           static_cast<double>(builds)
-                     : 0.0,
-          1024.0 * static_cast<double>(maxRssKiB() - before) / n,
-          1024.0 * static_cast<double>(currentRssKiB() - before) / n,
-          (heapInUseBytes() - heapBefore) / n,
-          100.0 * (d.forceSeconds - d0.forceSeconds) / wall,
-          100.0 * (d.broadphaseSeconds - d0.broadphaseSeconds) / wall,
-          world->broadphaseFrame().pan ? 1.0 : 0.0,
-          static_cast<double>(world->broadphaseFrame().switches - switches0),
-          world->broadphaseFrame().labMotion > 0.0
-              ? world->broadphaseFrame().panMotion / world->broadphaseFrame().labMotion
-              : 0.0};
+  return {
+      n,
+      2.0 * c.disc.radius,
+      rpm,
+      firstStep,
+      n * static_cast<double>(steps) / wall,
+      1e6 * wall / static_cast<double>(steps),
+      d.candidatePairsPerBead,
+      pp / (n * static_cast<double>(steps)),
+      pw / (n * static_cast<double>(steps)),
+      pp + pw > 0.0 ? 1e9 * wall / (pp + pw) : 0.0,
+      builds > 0 ? static_cast<double>(steps) / static_cast<double>(builds) : 0.0,
+      builds > 0 ? 1e3 * (d.broadphaseSeconds - d0.broadphaseSeconds) / static_cast<double>(builds)
+                 : 0.0,
+      builds > 0 ? static_cast<double>(b.proxiesAdded - b0.proxiesAdded + b.proxiesRemoved -
+                                       b0.proxiesRemoved) /
+                       static_cast<double>(builds)
+                 : 0.0,
+      1024.0 * static_cast<double>(std::max({wholePeak, maxRssKiB(), highWaterKiB()}) - before) / n,
+      highWaterReset && highWaterKiB() >= 0
+          ? 1024.0 * static_cast<double>(highWaterKiB() - before) / n
+          : std::nan(""),
+      1024.0 * static_cast<double>(currentRssKiB() - before) / n,
+      (heapInUseBytes() - heapBefore) / n,
+      100.0 * (d.forceSeconds - d0.forceSeconds) / wall,
+      100.0 * (d.broadphaseSeconds - d0.broadphaseSeconds) / wall,
+      world->broadphaseFrame().pan ? 1.0 : 0.0,
+      static_cast<double>(world->broadphaseFrame().switches - switches0),
+      world->broadphaseFrame().labMotion > 0.0
+          ? world->broadphaseFrame().panMotion / world->broadphaseFrame().labMotion
+          : 0.0};
 }
 
 }  // namespace
@@ -270,7 +308,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--rounds", rounds,
                  "run the sizes this many times, in turn, and print each size's median rate and "
-                 "its median share of the first size's rate (the host's speed drifts: ratios "
+                 "its median share of the --reference size's rate (the host's speed drifts: ratios "
                  "within a round are side by side)")
       ->check(CLI::Range(1, 50))
       ->capture_default_str();
@@ -325,11 +363,11 @@ int main(int argc, char** argv) {
   }
   if (probeCores) discsim::bench::printCoreProbe("before");
   std::printf(
-      "%3s %8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %8s %9s %10s %10s %10s %7s %7s %5s %3s "
-      "%7s\n",
+      "%3s %8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %8s %9s %10s %10s %14s %10s %7s %7s %5s "
+      "%3s %7s\n",
       "thr", "beads", "D_m", "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead",
       "pw/bead", "ns/contact", "steps/bld", "ms/bld", "prox/bld", "B/bead", "peakB/bead",
-      "heapB/bead", "force%", "build%", "frame", "sw", "pan/lab");
+      "stepPeakB/bead", "heapB/bead", "force%", "build%", "frame", "sw", "pan/lab");
   std::fflush(stdout);
   // rates[t][s][round] and perContact[t][s][round] at thread count t
   const std::size_t counts = threadCounts.size();
@@ -389,13 +427,13 @@ int main(int argc, char** argv) {
         if (reference == 0.0) reference = r.rate, referenceContact = r.nsPerContact;
         std::printf(
             "%3d %8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %8.1f %9.1f "
-            "%10.0f %10.0f %10.0f %7.1f %7.1f %5s %3.0f %7.2f  "
+            "%10.0f %10.0f %14.0f %10.0f %7.1f %7.1f %5s %3.0f %7.2f  "
             "(%.0f %% of the first's rate; %.0f %% of its speed per contact)\n",
             threads, r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep,
             r.pairsPerBead, r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.msPerBuild,
-            r.proxiesPerBuild, r.residentPerBead, r.peakPerBead, r.heapPerBead, r.forceShare,
-            r.buildShare, r.panFrame > 0.0 ? "pan" : "lab", r.frameSwitches, r.motionRatio,
-            100.0 * r.rate / reference,
+            r.proxiesPerBuild, r.residentPerBead, r.peakPerBead, r.stepPeakPerBead, r.heapPerBead,
+            r.forceShare, r.buildShare, r.panFrame > 0.0 ? "pan" : "lab", r.frameSwitches,
+            r.motionRatio, 100.0 * r.rate / reference,
             r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
         std::fflush(stdout);
         rates[t][s].push_back(1e-6 * r.rate);

@@ -22,33 +22,45 @@ std::vector<Eigen::Vector3d> fillPan(const DiscGeometry& disc, long count, doubl
   const DiscSpec& s = disc.spec();
   const double spacing = 2.0 * r * (1.0 + gap);
   const double clearance = r * (1.0 + gap);  // keeps the jittered bead off the walls
-  struct Site {
-    Eigen::Vector3d world;
-    double height;
-  };
-  std::vector<Site> sites;
   const int nr = static_cast<int>(std::floor((s.radius - clearance) / spacing));
   const int nz = static_cast<int>(std::floor((s.depth - 2.0 * clearance) / spacing)) + 1;
-  for (int kz = 0; kz < nz; ++kz) {
-    const double z = clearance + kz * spacing;
-    for (int kx = -nr; kx <= nr; ++kx) {
-      for (int ky = -nr; ky <= nr; ++ky) {
-        const double x = kx * spacing, y = ky * spacing;
-        if (std::hypot(x, y) > s.radius - clearance) continue;
-        const Eigen::Vector3d w = disc.toWorld(Eigen::Vector3d(x, y, z));
-        sites.push_back({w, w.z()});
+  // Calls visit(world position) for every lattice site inside the pan, always in the same order.
+  auto forEachSite = [&](auto&& visit) {
+    for (int kz = 0; kz < nz; ++kz) {
+      const double z = clearance + kz * spacing;
+      for (int kx = -nr; kx <= nr; ++kx) {
+        for (int ky = -nr; ky <= nr; ++ky) {
+          const double x = kx * spacing, y = ky * spacing;
+          if (std::hypot(x, y) > s.radius - clearance) continue;
+          visit(disc.toWorld(Eigen::Vector3d(x, y, z)));
+        }
       }
     }
-  }
-  if (static_cast<long>(sites.size()) < count)
-    throw std::invalid_argument("the pan holds at most " + std::to_string(sites.size()) +
+  };
+  // The lowest `count` sites in world z, ties taken in the lattice's order. The pan holds about
+  // 1 / FD times as many sites as beads (13 a bead at FD 5 %): only their heights are kept (8
+  // bytes a site), and the count-th lowest is found in place, so that the filling's peak memory
+  // stays below the world's own.
+  std::vector<double> heights;
+  long total = 0;
+  forEachSite([&](const Eigen::Vector3d&) { ++total; });
+  if (total < count)
+    throw std::invalid_argument("the pan holds at most " + std::to_string(total) +
                                 " beads at insertion spacing; asked for " + std::to_string(count));
-  std::stable_sort(sites.begin(), sites.end(),
-                   [](const Site& a, const Site& b) { return a.height < b.height; });
-  // The lowest `count` sites, numbered along a Z-order (Morton) curve of their lattice cells, so
-  // that beads close in space are close in memory: the pair loop then finds a bead's partners
-  // in cache. Beads settle and roll with their neighbours, so the order stays largely local.
-  sites.resize(static_cast<std::size_t>(count));
+  if (count <= 0) return {};
+  heights.reserve(static_cast<std::size_t>(total));
+  forEachSite([&](const Eigen::Vector3d& w) { heights.push_back(w.z()); });
+  const auto nth = heights.begin() + (count - 1);
+  std::nth_element(heights.begin(), nth, heights.end());
+  const double top = *nth;  // the highest height taken
+  const long below =
+      std::count_if(heights.begin(), heights.end(), [top](double h) { return h < top; });
+  std::vector<double>().swap(heights);
+  // Numbered along a Z-order (Morton) curve of their lattice cells, so that beads close in space
+  // are close in memory: the pair loop then finds a bead's partners in cache. Beads settle and
+  // roll with their neighbours, so the order stays largely local. Sites whose rounded cells
+  // meet (the layers sit half a cell off the cells' edges) keep the order of their heights,
+  // then of the lattice, as the stable sorts of earlier fillings did.
   auto morton = [&](const Eigen::Vector3d& w) {
     const Eigen::Vector3d l = disc.toPan(w);
     const auto cell = [&](double v, double lo) {
@@ -60,14 +72,36 @@ std::vector<Eigen::Vector3d> fillPan(const DiscGeometry& disc, long count, doubl
       for (int a = 0; a < 3; ++a) code |= ((c[a] >> bit) & 1ULL) << (3 * bit + a);
     return code;
   };
-  std::stable_sort(sites.begin(), sites.end(),
-                   [&](const Site& a, const Site& b) { return morton(a.world) < morton(b.world); });
+  struct Site {
+    std::uint64_t code;
+    long index;  // in the lattice's order
+    Eigen::Vector3d world;
+  };
+  std::vector<Site> sites;
+  sites.reserve(static_cast<std::size_t>(count));
+  long ties = count - below;  // sites at exactly the top height still to take
+  long index = 0;
+  forEachSite([&](const Eigen::Vector3d& w) {
+    if (w.z() < top || (w.z() == top && ties-- > 0)) sites.push_back({morton(w), index, w});
+    ++index;
+  });
+  std::sort(sites.begin(), sites.end(), [](const Site& a, const Site& b) {
+    if (a.code != b.code) return a.code < b.code;
+    if (a.world.z() != b.world.z()) return a.world.z() < b.world.z();
+    return a.index < b.index;
+  });
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> jitter(-0.45 * gap * r, 0.45 * gap * r);
   std::vector<Eigen::Vector3d> out;
-  out.reserve(count);
-  for (long k = 0; k < count; ++k)
-    out.push_back(sites[k].world + Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)));
+  out.reserve(static_cast<std::size_t>(count));
+  for (const Site& site : sites) {
+    // Drawn z, y, x: the order GCC evaluated the three arguments of one constructor call in,
+    // which earlier fillings (and the trajectories measured from them) used.
+    const double jz = jitter(rng);
+    const double jy = jitter(rng);
+    const double jx = jitter(rng);
+    out.push_back(site.world + Eigen::Vector3d(jx, jy, jz));
+  }
   return out;
 }
 
