@@ -148,6 +148,12 @@ int main(int argc, char** argv) {
                  "freed after each build, less memory)")
       ->check(CLI::Range(0L, 1000000000L))
       ->capture_default_str();
+  int blockLevels = discsim::WorldSettings{}.forceBlockLevels;
+  app.add_option("--block-levels", blockLevels,
+                 "2^L force blocks, which fix each bead's summation order (the results depend on "
+                 "L in their last bits, never on the thread count)")
+      ->check(CLI::Range(0, 7))
+      ->capture_default_str();
   if (const auto code = discsim::parseCommandLine(app, argc, argv)) return *code;
 
   std::vector<Variant> variants;
@@ -186,6 +192,7 @@ int main(int argc, char** argv) {
                 v.c.world.broadphaseTiles = tiles;
                 v.c.world.broadphaseGroup = group;
                 v.c.world.keepBuildArraysBelow = static_cast<std::size_t>(keepArraysBelow);
+                v.c.world.forceBlockLevels = blockLevels;
                 std::fprintf(stderr,
                              "preparing FD %.2f %% skin %.2f mm %s tiles %d, %d thread(s)...\n", fd,
                              skin * 1e3, b.c_str(), tiles, t);

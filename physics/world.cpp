@@ -763,7 +763,20 @@ void World::forEachBeadRange(Body&& body) {
   const std::size_t n = particles_.size();
   const std::size_t threads = static_cast<std::size_t>(pool_->size());
   const std::size_t chunks = beadChunks();
-  auto range = [&](std::size_t t) { return std::min(n, (t * chunks / threads) * kBeadChunk); };
+  // With a block per thread, each thread takes about its block's beads (the block's start
+  // rounded to whole chunks), whose state its core wrote in the pair loop: an equal split would
+  // hand the beads between the two cuts to the other core, a few hundred lines a step.
+  const bool byBlock = static_cast<std::size_t>(blocks_.count()) == threads &&
+                       !blocks_.blockStart.empty() &&
+                       static_cast<std::size_t>(blocks_.blockStart.back()) == n;
+  auto range = [&](std::size_t t) {
+    if (t >= threads) return n;
+    if (byBlock) {
+      const std::size_t start = static_cast<std::size_t>(blocks_.blockStart[t]);
+      return std::min(n, (start + kBeadChunk / 2) / kBeadChunk * kBeadChunk);
+    }
+    return std::min(n, (t * chunks / threads) * kBeadChunk);
+  };
   if (threads == 1 || chunks <= 1) {
     body(std::size_t{0}, n, 0);
     return;
