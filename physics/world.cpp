@@ -781,13 +781,15 @@ void World::forEachBeadRange(Body&& body) {
     body(std::size_t{0}, n, 0);
     return;
   }
-  const int participants = static_cast<int>(std::min(threads, chunks));
+  // With fewer chunks than threads only the first `participants` threads run, and the last of
+  // them takes the beads up to the end (the ranges of the threads left out could hold some).
+  const std::size_t participants = std::min(threads, chunks);
   pool_->run(
       [&](int thread) {
         const std::size_t t = static_cast<std::size_t>(thread);
-        body(range(t), range(t + 1), thread);
+        body(range(t), t + 1 == participants ? n : range(t + 1), thread);
       },
-      participants);
+      static_cast<int>(participants));
 }
 
 verlet::BeadArrays World::beadArrays() {

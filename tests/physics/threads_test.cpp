@@ -18,17 +18,18 @@ struct Outcome {
   double kinetic, maxForce;
   int contacts;
   int tiles;  ///< sweep-and-prune tiles in use
+  std::size_t beads;
 };
 
 Outcome runWith(int threads, rolling::Model model, int blockLevels = 1, int tiles = 0,
                 std::size_t keepArraysBelow = WorldSettings{}.keepBuildArraysBelow,
-                int group = WorldSettings{}.broadphaseGroup) {
+                int group = WorldSettings{}.broadphaseGroup, double fill = 0.012) {
   DiscCase c;
   c.world.keepBuildArraysBelow = keepArraysBelow;
   c.world.broadphaseTiles = tiles;
   c.world.broadphaseGroup = group;
   c.world.forceBlockLevels = blockLevels;
-  c.fillFraction = 0.012;  // ~1 000 beads: several chunks of work per loop
+  c.fillFraction = fill;  // 0.012: ~1 000 beads, several chunks of work per loop
   c.disc.inclination = 0.9;
   c.world.threads = threads;
   c.world.rollingModel = model;
@@ -37,8 +38,8 @@ Outcome runWith(int threads, rolling::Model model, int blockLevels = 1, int tile
   world->disc()->setAngularSpeed(4.0);
   world->advance(0.02);
   const StepDiagnostics& d = world->diagnostics();
-  return {stateHash(world->particles()), d.kineticEnergy, d.maxForcePP, d.contactsPP,
-          world->broadphaseTiles()};
+  return {stateHash(world->particles()), d.kineticEnergy,          d.maxForcePP, d.contactsPP,
+          world->broadphaseTiles(),      world->particles().size()};
 }
 
 TEST(Threads, TrajectoryIsBitIdenticalForOneTwoAndThreeThreads) {
@@ -50,6 +51,23 @@ TEST(Threads, TrajectoryIsBitIdenticalForOneTwoAndThreeThreads) {
     EXPECT_EQ(one.kinetic, two.kinetic);
     EXPECT_EQ(one.maxForce, three.maxForce);
     EXPECT_EQ(one.contacts, two.contacts);
+  }
+}
+
+// Fewer chunks of 64 beads than threads (the loops over beads then leave some threads out):
+// every bead is still moved and summed once, by one of the threads that run.
+TEST(Threads, FewerBeadChunksThanThreadsGiveTheSameBits) {
+  const WorldSettings defaults;
+  const Outcome one = runWith(1, rolling::Model::Edem, 1, 0, defaults.keepBuildArraysBelow,
+                              defaults.broadphaseGroup, 0.0012);
+  ASSERT_GT(one.beads, 64u);  // two chunks
+  ASSERT_LE(one.beads, 128u);
+  EXPECT_GT(one.contacts, 20);
+  for (int threads : {3, 4}) {
+    const Outcome many = runWith(threads, rolling::Model::Edem, 1, 0, defaults.keepBuildArraysBelow,
+                                 defaults.broadphaseGroup, 0.0012);
+    EXPECT_EQ(one.hash, many.hash) << threads << " threads";
+    EXPECT_EQ(one.kinetic, many.kinetic) << threads << " threads";
   }
 }
 
