@@ -217,37 +217,36 @@ Result measure(long target, int threads, double settle, double warmup, double se
   const discsim::BroadphaseStats& b = world->broadphaseStats();
   const double n = static_cast<double>(world->particles().size());
   const long builds = d.listBuilds - d0.listBuilds;
-  return {
-      n,
-      2.0 * c.disc.radius,
-      rpm,
-      firstStep,
-      n * static_cast<double>(steps) / wall,
-      1e6 * wall / static_cast<double>(steps),
-      d.candidatePairsPerBead,
-      pp / (n * static_cast<double>(steps)),
-      pw / (n * static_cast<double>(steps)),
-      pp + pw > 0.0 ? 1e9 * wall / (pp + pw) : 0.0,
-      builds > 0 ? static_cast<double>(steps) / static_cast<double>(builds) : 0.0,
-      builds > 0 ? 1e3 * (d.broadphaseSeconds - d0.broadphaseSeconds) / static_cast<double>(builds)
-                 : 0.0,
-      builds > 0 ? static_cast<double>(b.proxiesAdded - b0.proxiesAdded + b.proxiesRemoved -
-                                       b0.proxiesRemoved) /
-                       static_cast<double>(builds)
-                 : 0.0,
-      1024.0 * static_cast<double>(std::max({wholePeak, maxRssKiB(), highWaterKiB()}) - before) / n,
-      highWaterReset && highWaterKiB() >= 0
-          ? 1024.0 * static_cast<double>(highWaterKiB() - before) / n
-          : std::nan(""),
-      1024.0 * static_cast<double>(currentRssKiB() - before) / n,
-      (heapInUseBytes() - heapBefore) / n,
-      100.0 * (d.forceSeconds - d0.forceSeconds) / wall,
-      100.0 * (d.broadphaseSeconds - d0.broadphaseSeconds) / wall,
-      world->broadphaseFrame().pan ? 1.0 : 0.0,
-      static_cast<double>(world->broadphaseFrame().switches - switches0),
-      world->broadphaseFrame().labMotion > 0.0
-          ? world->broadphaseFrame().panMotion / world->broadphaseFrame().labMotion
-          : 0.0};
+  const long stepsPeak = highWaterReset ? highWaterKiB() : -1;  // the timed steps' own
+  return {n,
+          2.0 * c.disc.radius,
+          rpm,
+          firstStep,
+          n * static_cast<double>(steps) / wall,
+          1e6 * wall / static_cast<double>(steps),
+          d.candidatePairsPerBead,
+          pp / (n * static_cast<double>(steps)),
+          pw / (n * static_cast<double>(steps)),
+          pp + pw > 0.0 ? 1e9 * wall / (pp + pw) : 0.0,
+          builds > 0 ? static_cast<double>(steps) / static_cast<double>(builds) : 0.0,
+          builds > 0
+              ? 1e3 * (d.broadphaseSeconds - d0.broadphaseSeconds) / static_cast<double>(builds)
+              : 0.0,
+          builds > 0 ? static_cast<double>(b.proxiesAdded - b0.proxiesAdded + b.proxiesRemoved -
+                                           b0.proxiesRemoved) /
+                           static_cast<double>(builds)
+                     : 0.0,
+          1024.0 * static_cast<double>(std::max({wholePeak, maxRssKiB(), stepsPeak}) - before) / n,
+          stepsPeak >= 0 ? 1024.0 * static_cast<double>(stepsPeak - before) / n : std::nan(""),
+          1024.0 * static_cast<double>(currentRssKiB() - before) / n,
+          (heapInUseBytes() - heapBefore) / n,
+          100.0 * (d.forceSeconds - d0.forceSeconds) / wall,
+          100.0 * (d.broadphaseSeconds - d0.broadphaseSeconds) / wall,
+          world->broadphaseFrame().pan ? 1.0 : 0.0,
+          static_cast<double>(world->broadphaseFrame().switches - switches0),
+          world->broadphaseFrame().labMotion > 0.0
+              ? world->broadphaseFrame().panMotion / world->broadphaseFrame().labMotion
+              : 0.0};
 }
 
 }  // namespace

@@ -31,6 +31,27 @@ void bisect(const std::vector<Eigen::Vector3d>& x, std::vector<int>& order, std:
   bisect(x, order, mid, hi);
 }
 
+/// The rows of `list` among n beads.
+std::size_t rowsOf(std::size_t n, const NeighborList& list) {
+  return list.rowStart.empty() ? 0 : std::min(n, list.rowStart.size() - 1);
+}
+
+/// Calls visit(k, j) for each cross pair k = (i, j) of `list` under the blocks `blockStart` (j
+/// past the end of i's block), by increasing i, then k.
+template <class Visit>
+void forEachCrossPair(const std::vector<int>& blockStart, std::size_t rows,
+                      const NeighborList& list, Visit&& visit) {
+  // The block of bead i: blocks are contiguous ranges, found by a short walk.
+  for (std::size_t i = 0, bi = 0; i < rows; ++i) {
+    while (static_cast<std::size_t>(blockStart[bi + 1]) <= i) ++bi;
+    const std::size_t end = static_cast<std::size_t>(blockStart[bi + 1]);
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(list.partner[static_cast<std::size_t>(k)]);
+      if (j >= end) visit(k, j);
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<int> spatialOrder(const std::vector<Eigen::Vector3d>& position,
@@ -49,7 +70,7 @@ std::vector<int> spatialOrder(const std::vector<Eigen::Vector3d>& position,
 void ForceBlocks::build(std::size_t n, const NeighborList& list, int levels) {
   if (levels < 0 || levels > 7) throw std::invalid_argument("force block levels must be in [0, 7]");
   const std::size_t blocks = std::size_t{1} << levels;
-  const std::size_t rows = list.rowStart.empty() ? 0 : std::min(n, list.rowStart.size() - 1);
+  const std::size_t rows = rowsOf(n, list);
   // Equal work rather than equal beads: a bead costs about as much as two candidate pairs (its
   // integration, pan contacts and slots against the pair tests of its row), and since i < j in
   // every pair, the rows of a lower block hold all its pairs with the blocks above.
@@ -93,14 +114,7 @@ void ForceBlocks::build(std::size_t n, const NeighborList& list, int levels) {
   // of a block's share: in a bead order that is not spatial, nearly every bead of an upper block
   // has a cross pair, and the uncapped extra would empty it.
   std::vector<std::uint8_t> deferred(n, 0);  // has a cross pair from a block below
-  for (std::size_t i = 0, bi = 0; i < rows; ++i) {
-    while (static_cast<std::size_t>(blockStart[bi + 1]) <= i) ++bi;
-    const int end = blockStart[bi + 1];
-    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
-      const int j = list.partner[static_cast<std::size_t>(k)];
-      if (j >= end) deferred[static_cast<std::size_t>(j)] = 1;
-    }
-  }
+  forEachCrossPair(blockStart, rows, list, [&](int, std::size_t j) { deferred[j] = 1; });
   std::vector<std::uint64_t> extra(blocks, 0);
   const std::uint64_t cap = total / (4 * blocks);
   for (std::size_t b = 1; b < blocks; ++b) {
@@ -113,36 +127,17 @@ void ForceBlocks::build(std::size_t n, const NeighborList& list, int levels) {
 }
 
 void ForceBlocks::indexCrossPairs(std::size_t n, const NeighborList& list) {
-  const std::size_t rows = list.rowStart.empty() ? 0 : std::min(n, list.rowStart.size() - 1);
-  // The block of bead i: blocks are contiguous ranges, found by a short walk.
-  auto blockOf = [&](std::size_t i, std::size_t from) {
-    while (static_cast<std::size_t>(blockStart[from + 1]) <= i) ++from;
-    return from;
-  };
-
+  const std::size_t rows = rowsOf(n, list);
   // The cross pairs, bucketed by partner; rows are visited by increasing i, so each partner's
   // pairs come out by increasing i.
   crossStart.assign(n + 1, 0);
-  for (std::size_t i = 0, bi = 0; i < rows; ++i) {
-    bi = blockOf(i, bi);
-    const std::size_t end = static_cast<std::size_t>(blockStart[bi + 1]);
-    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
-      const std::size_t j = static_cast<std::size_t>(list.partner[static_cast<std::size_t>(k)]);
-      if (j >= end) ++crossStart[j + 1];
-    }
-  }
+  forEachCrossPair(blockStart, rows, list, [&](int, std::size_t j) { ++crossStart[j + 1]; });
   for (std::size_t j = 0; j < n; ++j) crossStart[j + 1] += crossStart[j];
   crossPair.resize(static_cast<std::size_t>(crossStart[n]));
   std::vector<int> fill(crossStart.begin(), crossStart.end() - 1);
-  for (std::size_t i = 0, bi = 0; i < rows; ++i) {
-    bi = blockOf(i, bi);
-    const std::size_t end = static_cast<std::size_t>(blockStart[bi + 1]);
-    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
-      const std::size_t j = static_cast<std::size_t>(list.partner[static_cast<std::size_t>(k)]);
-      if (j < end) continue;
-      crossPair[static_cast<std::size_t>(fill[j]++)] = k;
-    }
-  }
+  forEachCrossPair(blockStart, rows, list, [&](int k, std::size_t j) {
+    crossPair[static_cast<std::size_t>(fill[j]++)] = k;
+  });
 }
 
 }  // namespace discsim

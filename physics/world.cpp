@@ -769,8 +769,7 @@ void World::forEachBeadRange(Body&& body) {
   const bool byBlock = static_cast<std::size_t>(blocks_.count()) == threads &&
                        !blocks_.blockStart.empty() &&
                        static_cast<std::size_t>(blocks_.blockStart.back()) == n;
-  auto range = [&](std::size_t t) {
-    if (t >= threads) return n;
+  auto range = [&](std::size_t t) {  // t < threads
     if (byBlock) {
       const std::size_t start = static_cast<std::size_t>(blocks_.blockStart[t]);
       return std::min(n, (start + kBeadChunk / 2) / kBeadChunk * kBeadChunk);
