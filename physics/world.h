@@ -105,11 +105,12 @@ struct WorldSettings {
   /// and mapping fresh ones (large arrays are mapped on their own: disc_setup.cpp). The list
   /// itself is always rebuilt in its own storage (NeighborList::rebuild). Measured at FD 5 %
   /// (4 306 beads, bench_disc --keep-arrays-below) when the whole previous list was kept: a build
-  /// 6.3-7.8 -> 3.6-4.3 ms, the step 13-20 % faster. Keeping costs about 170 bytes a bead of heap
-  /// (bench_scaling; 290 with the previous list). The study's beds (1 700-8 100 beads) keep
-  /// them; larger beds free them after each build, which keeps their heap under 1 kB a bead.
-  /// 0 = always free. The results do not depend on it.
-  std::size_t keepBuildArraysBelow = 10000;
+  /// 6.3-7.8 -> 3.6-4.3 ms, the step 13-20 % faster. At 100 000 beads (bench_scaling, side by
+  /// side): a build 108-113 -> 92 ms, the step 2-3 % faster on one thread and 3-5 % on two, for
+  /// about 175 bytes a bead (one thread: resident 561 -> 736, peak of the steps 890 -> 971, heap
+  /// 712 -> 982; two threads: 569 -> 765, 919 -> 999, 716 -> 1 004). The default keeps them at
+  /// any bed size; 0 = always free (the least memory). The results do not depend on it.
+  std::size_t keepBuildArraysBelow = 1000000000;
   /// The relative criterion evaluates its closing bound only when the bound's last value plus
   /// what the beads' drifts since could have added reaches the skin (World::listExpired): the
   /// same lists at the same steps, for fewer passes over the beads. false evaluates it at every
