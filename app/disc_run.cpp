@@ -355,7 +355,10 @@ int runCase(const RunRequest& request, std::ostream& console) {
   };
   if (frameSteps) fs::create_directories(work / "frames");
   const bool tty = isatty(2);
-  double nextProgress = 1.0;  // the first line once the rate means something
+  // The rate and the ETA are those of the spinning in this process: its steps over its wall time
+  // (setting up and settling are left out of both).
+  const double spinWallStart = wallNow();
+  double nextProgress = spinWallStart + 1.0;  // the first line once the rate means something
   const long stepsAtStart = state.spinStep;
   int exitCode = 0;
   HealthCheck health(*world, c.spinSpeed);
@@ -373,7 +376,7 @@ int runCase(const RunRequest& request, std::ostream& console) {
   auto printProgress = [&](long k, const StepDiagnostics& d) {
     const double wall = wallNow();
     if (!request.progress || (wall < nextProgress && k != totalSteps)) return wall;
-    const double rate = (k - stepsAtStart) / std::max(wall, 1e-9);
+    const double rate = (k - stepsAtStart) / std::max(wall - spinWallStart, 1e-9);
     const std::string line = format(
         "  t %7.2f / %.2f s  ETA %s  %.2f M particle-steps/s  KE %.2e J  pp/bead %.2f  "
         "lost %d",

@@ -158,6 +158,31 @@ TEST(DiscRun, KilledAndResumedRunGivesTheUninterruptedSummary) {
   EXPECT_EQ(discsim("run --resume " + killed.string()).code, 2);
 }
 
+// The progress line's rate is the spinning's: its steps over its own wall time. A short spin
+// after a long settling makes the difference plain: counting the setting-up and the settling in
+// the wall time but not in the steps gave a rate several times too low, and an ETA as many times
+// too long (0.3 s of settling against 0.05 s of spinning here: about a seventh).
+TEST(DiscRun, ProgressRateIsTheSpinningsOwn) {
+  const fs::path out = freshDir("progress");
+  const Result r = discsim(
+      "run --fd 0.59 --ai 50 --rs 20 --time 0.05 --window 0.05 --threads 1 "
+      "--set run.settle_max_s=0.3 --set run.settle_min_s=0.3 --set output.images=false "
+      "--set output.snapshot_interval_s=0 --out " +
+      out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  // The last progress line (written once the spinning ends, whatever the wall time).
+  const std::string key = " M particle-steps/s  KE";
+  const std::size_t at = r.output.rfind(key);
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const std::size_t from = r.output.rfind(' ', at - 1);
+  const double progressRate = 1e6 * std::stod(r.output.substr(from + 1, at - from - 1));
+  // The summary's rate counts every step (settling and spinning) over the whole run's wall time:
+  // about the simulator's speed, a little lower for the setting-up.
+  const double summaryRate = readJson(out / "summary.json")["particle_steps_per_s"];
+  EXPECT_GT(progressRate, 0.5 * summaryRate) << r.output;
+  EXPECT_LT(progressRate, 3.0 * summaryRate) << r.output;
+}
+
 TEST(DiscRun, BadInputExitsWithCode2AndLeavesNoOutput) {
   const fs::path out = freshDir("bad");
   const fs::path badCase = fs::temp_directory_path() / "discsim-run-test-bad.toml";
