@@ -735,6 +735,16 @@ void World::advance(double duration) { advanceSteps(std::lround(duration / setti
 
 namespace {
 constexpr std::size_t kRowGrain = 256;  ///< Verlet-list rows per chunk of the pair loop
+/// How far ahead the pair loop prefetches a partner's lines: in pass 1 (which candidates touch,
+/// about 5 ns a candidate) by candidates, in pass 2 (the gather, about 10 ns a contact) by
+/// touching pairs. Far enough for a miss to main memory to arrive in time. At 100 000 beads on
+/// one thread, against 8 and 8: 32 and 8 made a step 3 % faster and 64 and 24 6-9 % while the
+/// host's memory was slow; 32 and 16 2-3 % once it was fast, when 64 and 24 gave the same as 32
+/// and 16. FD 2 and 5 % (whose beads fit in the L2) run as fast with 32 and 16, on one thread
+/// or two; 64 and 24 cost them about 1 %
+/// (bench/results/performance-prefetch-distance-2026-12-23.md).
+constexpr int kPassOneAhead = 32;
+constexpr int kPassTwoAhead = 16;
 }  // namespace
 
 // The contact loops run over the force blocks (force_blocks.h), block b on thread b mod
@@ -1242,13 +1252,12 @@ void World::computeForces() {
         {
           // Pass 1: which candidates touch. No branch on the answer (it is close to a coin toss,
           // so a branch would mispredict half the time): every candidate is written to the list
-          // and the list only advances past the touching ones. The partner a few pairs ahead is
-          // prefetched, since partners are scattered through the bead arrays.
+          // and the list only advances past the touching ones. The partner kPassOneAhead pairs
+          // ahead is prefetched, since partners are scattered through the bead arrays.
           const int pairBegin = neighbors_.rowStart[rowBegin];
           const int pairEnd = neighbors_.rowStart[rowEnd];
           touchPair.resize(static_cast<std::size_t>(pairEnd - pairBegin) + 1);
           touchRow.resize(touchPair.size());
-          constexpr int kPrefetch = 8;
           // Raw pointers, so that the loop keeps them in registers (the stores to the touch lists
           // could otherwise alias the list's own ints).
           const double* __restrict x = reinterpret_cast<const double*>(p.position.data());
@@ -1263,8 +1272,8 @@ void World::computeForces() {
             const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
             const double ri = radius[i];
             for (int k = neighbors_.rowStart[i]; k < rowStop; ++k) {
-              if (k + kPrefetch < pairEnd) {
-                const std::size_t ahead = static_cast<std::size_t>(partner[k + kPrefetch]);
+              if (k + kPassOneAhead < pairEnd) {
+                const std::size_t ahead = static_cast<std::size_t>(partner[k + kPassOneAhead]);
                 __builtin_prefetch(x + 3 * ahead);
                 __builtin_prefetch(radius + ahead);
               }
@@ -1286,8 +1295,8 @@ void World::computeForces() {
             }
           }
           // Pass 2: the touching pairs (two fixed beads never interact) into batches. The partner's
-          // state and the pair's spring a few pairs ahead are prefetched: in a large bed they are
-          // not in cache (at 100 000 beads these loads were a third of the gather's time).
+          // state and the pair's spring kPassTwoAhead pairs ahead are prefetched: in a large bed
+          // they are not in cache (at 100 000 beads these loads were a third of the gather's time).
           // Raw pointers again (the batch's stores would otherwise make the loop reload each
           // vector's data pointer): x, v, w are (N x 3) arrays, the spring (P x 3). The spring,
           // force and torque are written by flush, so their pointers are not __restrict.
@@ -1299,8 +1308,8 @@ void World::computeForces() {
           const double* fAhead = reinterpret_cast<const double*>(p.force.data());
           const double* tAhead = reinterpret_cast<const double*>(p.torque.data());
           for (std::size_t c = 0; c < touching; ++c) {
-            if (c + kPrefetch < touching) {
-              const std::size_t pairAhead = static_cast<std::size_t>(outPair[c + kPrefetch]);
+            if (c + kPassTwoAhead < touching) {
+              const std::size_t pairAhead = static_cast<std::size_t>(outPair[c + kPassTwoAhead]);
               const std::size_t ahead = static_cast<std::size_t>(partner[pairAhead]);
               __builtin_prefetch(invMass + ahead);
               __builtin_prefetch(invInertia + ahead);
