@@ -740,8 +740,8 @@ constexpr std::size_t kRowGrain = 256;  ///< Verlet-list rows per chunk of the p
 /// touching pairs. Far enough for a miss to main memory to arrive in time. At 100 000 beads on
 /// one thread, against 8 and 8: 32 and 8 made a step 3 % faster and 64 and 24 6-9 % while the
 /// host's memory was slow; 32 and 16 2-3 % once it was fast, when 64 and 24 gave the same as 32
-/// and 16. FD 2 and 5 % (whose beads fit in the L2) run as fast with 32 and 16, on one thread
-/// or two; 64 and 24 cost them about 1 %
+/// and 16. FD 2 and 5 % (whose state stays in the caches) run as fast with 32 and 16, on one
+/// thread or two; 64 and 24 cost them about 1 %
 /// (bench/results/performance-prefetch-distance-2026-12-23.md).
 constexpr int kPassOneAhead = 32;
 constexpr int kPassTwoAhead = 16;
