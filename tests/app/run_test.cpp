@@ -1,6 +1,7 @@
 // `discsim run` end to end, through the real binary: a short study case with every summary field,
 // a run killed with SIGKILL and resumed giving the same summary as an uninterrupted one, and each
-// bad-input class exiting with code 2 and leaving nothing that looks like a finished run.
+// bad-input class exiting with code 2 and leaving nothing that looks like a finished run; the
+// same for bench/compare-liggghts.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,6 +12,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -21,18 +24,21 @@ struct Result {
   std::string output;
 };
 
-Result discsim(const std::string& args) {
+/// Runs a shell command line, with its stdout and stderr together.
+Result shell(const std::string& line) {
   // Own file per process and call: ctest runs the tests of this file in parallel.
   static int calls = 0;
   const fs::path log = fs::temp_directory_path() / ("discsim-run-test-" + std::to_string(getpid()) +
                                                     "-" + std::to_string(++calls) + ".out");
-  const std::string cmd = std::string(DISCSIM_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+  const std::string cmd = "{ " + line + "; } > " + log.string() + " 2>&1";
   const int status = std::system(cmd.c_str());
   std::ifstream in(log);
   std::stringstream text;
   text << in.rdbuf();
   return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), text.str()};
 }
+
+Result discsim(const std::string& args) { return shell(std::string(DISCSIM_BINARY) + " " + args); }
 
 fs::path freshDir(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / ("discsim-run-test-" + name);
@@ -181,6 +187,32 @@ TEST(DiscRun, ProgressRateIsTheSpinningsOwn) {
   const double summaryRate = readJson(out / "summary.json")["particle_steps_per_s"];
   EXPECT_GT(progressRate, 0.5 * summaryRate) << r.output;
   EXPECT_LT(progressRate, 3.0 * summaryRate) << r.output;
+}
+
+// bench/compare-liggghts checks every value before it runs anything: a bad one exits with code 2
+// naming the key or option and its range, and leaves nothing in --out (a folder of the caller's,
+// which is kept with what it held).
+TEST(CompareLiggghts, BadInputExitsWithCode2BeforeRunningAnything) {
+  const fs::path out = freshDir("compare-bad");
+  fs::create_directories(out);
+  std::ofstream(out / "keep.txt") << "the caller's\n";
+  const std::string script = std::string(DISCSIM_SOURCE_DIR) + "/bench/compare-liggghts --build " +
+                             fs::path(DISCSIM_BINARY).parent_path().string() + " --out " +
+                             out.string();
+  struct Case {
+    std::string args, says;
+  };
+  for (const Case& c :
+       {Case{"--fd 2,200", "run.fill_degree_percent"}, Case{"--ai 99", "run.inclination_deg"},
+        Case{"--window 5 --time 3", "run.window_s"}, Case{"--settle -1", "--settle"},
+        Case{"--threads 0", "--threads / --np"}, Case{"--np two", "--threads / --np"}}) {
+    const Result r = shell("bash " + script + " " + c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.args << "\n" << r.output;
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(out)) left.push_back(e.path().filename().string());
+    EXPECT_EQ(left, std::vector<std::string>{"keep.txt"}) << c.args;
+  }
 }
 
 TEST(DiscRun, BadInputExitsWithCode2AndLeavesNoOutput) {
