@@ -3,6 +3,7 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -36,21 +37,28 @@ std::unique_ptr<World> makeDiscWorld(const DiscCase& c) {
 double settleBed(World& world, const DiscCase& c, const std::function<void(const World&)>& progress,
                  const std::function<void(const World&)>& afterStep) {
   world.disc()->setAngularSpeed(0.0);
-  const double window = 0.05;
-  const long stepsPerWindow = std::max(1L, std::lround(window / c.world.timeStep));
-  const double start = world.time();
+  // Whole steps, not the world's clock: the clock is a running sum of dt, so after 2 500 steps of
+  // 4e-5 s it reads just under 0.1 s, and a cap of 0.1 s tested against it ran one window more
+  // (0.15 s). The last window is cut short so that the cap is met exactly.
+  const double dt = c.world.timeStep;
+  const long stepsPerWindow = std::max(1L, std::lround(0.05 / dt));
+  const long maxSteps = std::max(0L, std::lround(c.maxSettleTime / dt));
+  const long minSteps = std::max(0L, std::lround(c.minSettleTime / dt));
   const double n = static_cast<double>(std::max<std::size_t>(world.particles().size(), 1));
-  while (world.time() - start < c.maxSettleTime) {
+  long done = 0;
+  while (done < maxSteps) {
+    const long steps = std::min(stepsPerWindow, maxSteps - done);
     double peak = 0.0;
-    world.advanceSteps(stepsPerWindow, [&] {
+    world.advanceSteps(steps, [&] {
       if (afterStep) afterStep(world);
       peak = std::max(peak, world.diagnostics().kineticEnergy / n);
       return true;
     });
+    done += steps;
     if (progress) progress(world);
-    if (peak < c.settledKineticPerBead && world.time() - start >= c.minSettleTime - 1e-12) break;
+    if (peak < c.settledKineticPerBead && done >= minSteps) break;
   }
-  return world.time() - start;
+  return static_cast<double>(done) * dt;
 }
 
 }  // namespace discsim

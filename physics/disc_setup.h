@@ -35,7 +35,9 @@ struct DiscCase {
 std::unique_ptr<World> makeDiscWorld(const DiscCase& c);
 
 /// Steps with the pan at rest until KE per bead stays below the threshold over 0.05 s (and at
-/// least minSettleTime has passed) or the cap is reached; returns the settling time (s).
+/// least minSettleTime has passed) or the cap is reached; returns the settling time (s), a whole
+/// number of steps: the cap and the minimum are rounded to whole steps and met exactly (the last
+/// window is cut short to end at the cap).
 /// progress(t) is called every ~0.05 s, between whole steps; afterStep after every step (e.g. a
 /// health check; it may throw to stop the settling), between fused steps (World::advanceSteps):
 /// it may read the diagnostics, while the beads are half a step ahead (World::halfStepAhead).

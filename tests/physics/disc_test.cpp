@@ -423,5 +423,35 @@ TEST(DiscBed, StifferGlassBedStaysBelowTwoPercentOverlap) {
   EXPECT_LT(d.maxOverlapRatio, 0.02);
 }
 
+// Settling is counted in whole steps: a cap of 0.1 s at dt 4e-5 s is 2 500 steps, not the 3 750
+// the world's summed clock (just under 0.1 s after 2 500 steps) used to allow; a cap that is not
+// a whole number of 0.05 s windows ends with a shorter window; the minimum is honoured at the
+// first window's end past it.
+TEST(DiscBed, SettlingMeetsItsCapAndMinimumInWholeSteps) {
+  struct Expect {
+    double minTime, maxTime, kineticPerBead;  // s, s, J
+    long steps;                               // steps of 4e-5 s
+    int windows;
+  };
+  for (const Expect& e : {Expect{0.0, 0.1, 0.0, 2500, 2}, Expect{0.1, 0.1, 0.0, 2500, 2},
+                          Expect{0.0, 0.12, 0.0, 3000, 3}, Expect{0.07, 1.0, 1.0, 2500, 2}}) {
+    DiscCase c;
+    c.fillFraction = 0.006;
+    c.disc.inclination = 50.0 * kDeg;
+    c.minSettleTime = e.minTime;
+    c.maxSettleTime = e.maxTime;
+    c.settledKineticPerBead = e.kineticPerBead;  // 0: never settled, 1 J: settled at once
+    auto world = makeDiscWorld(c);
+    int windows = 0, steps = 0;
+    const double settleTime = settleBed(
+        *world, c, [&](const World&) { ++windows; }, [&](const World&) { ++steps; });
+    SCOPED_TRACE(testing::Message() << "min " << e.minTime << " s, max " << e.maxTime << " s");
+    EXPECT_EQ(steps, e.steps);
+    EXPECT_EQ(windows, e.windows);
+    EXPECT_NEAR(settleTime, static_cast<double>(e.steps) * c.world.timeStep, 1e-12);
+    EXPECT_NEAR(world->time(), settleTime, 1e-9);
+  }
+}
+
 }  // namespace
 }  // namespace discsim
