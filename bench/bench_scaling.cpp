@@ -423,17 +423,23 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "bench_scaling: the run with %ld beads failed\n", target);
           return WIFEXITED(status) && WEXITSTATUS(status) == 2 ? 2 : 1;
         }
-        if (reference == 0.0) reference = r.rate, referenceContact = r.nsPerContact;
+        if (s == ref) reference = r.rate, referenceContact = r.nsPerContact;
+        // The share on each run's line is of the --reference size's run in the same round, as in
+        // the medians' table; a size listed before the reference has none yet.
+        char share[96] = "";
+        if (s >= ref)
+          std::snprintf(share, sizeof share,
+                        "  (%.0f %% of the %ld-bead run's rate; %.0f %% of its speed per contact)",
+                        100.0 * r.rate / reference, referenceBeads,
+                        r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
         std::printf(
             "%3d %8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %8.1f %9.1f "
-            "%10.0f %10.0f %14.0f %10.0f %7.1f %7.1f %5s %3.0f %7.2f  "
-            "(%.0f %% of the first's rate; %.0f %% of its speed per contact)\n",
+            "%10.0f %10.0f %14.0f %10.0f %7.1f %7.1f %5s %3.0f %7.2f%s\n",
             threads, r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep,
             r.pairsPerBead, r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.msPerBuild,
             r.proxiesPerBuild, r.residentPerBead, r.peakPerBead, r.stepPeakPerBead, r.heapPerBead,
             r.forceShare, r.buildShare, r.panFrame > 0.0 ? "pan" : "lab", r.frameSwitches,
-            r.motionRatio, 100.0 * r.rate / reference,
-            r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
+            r.motionRatio, share);
         std::fflush(stdout);
         rates[t][s].push_back(1e-6 * r.rate);
         perContact[t][s].push_back(r.nsPerContact);
