@@ -2,6 +2,7 @@
 #include "physics/world.h"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -11,6 +12,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "physics/broadphase_bullet.h"
 #include "physics/thread_pool.h"
@@ -90,7 +92,31 @@ void World::invalidateNeighbors() { neighborsStale_ = true; }
 ParticleStore& World::particles() {
   // The caller may move beads by hand: the closing bound is evaluated afresh at the next test.
   forgetBound();
+  // or fix them, or add other ones: whether the beads are alike is found again before the pairs.
+  uniformBeadsStale_ = true;
   return particles_;
+}
+
+namespace {
+bool sameBits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+}  // namespace
+
+bool World::beadsUniform(bool includeLost) const {
+  const ParticleStore& p = particles_;
+  std::size_t first = 0;
+  while (first < p.size() && !includeLost && p.lost[first]) ++first;
+  if (first == p.size()) return true;
+  const double r = p.radius[first], invM = p.invMass[first], invI = p.invInertia[first];
+  for (std::size_t i = first + 1; i < p.size(); ++i) {
+    if (!includeLost && p.lost[i]) continue;
+    // Bit for bit (a zero's sign too): the partner's own would give the same sums.
+    if (!sameBits(p.radius[i], r) || !sameBits(p.invMass[i], invM) ||
+        !sameBits(p.invInertia[i], invI))
+      return false;
+  }
+  return true;
 }
 
 int World::broadphaseTiles() const { return broadphase_->tileCount(); }
@@ -361,6 +387,7 @@ void World::loadState(std::istream& in) {
     throw std::runtime_error("state file corrupt (pan or gravity)");
 
   particles_ = std::move(p);
+  uniformBeadsStale_ = true;
   neighbors_.rowStart = std::move(list.rowStart);
   neighbors_.partner = std::move(list.partner);
   neighbors_.history.setRecords(listHistory);
@@ -619,6 +646,9 @@ void World::updateNeighbors() {
   positionAtBuild_ = p.position;
   buildDisplacementCells();
   blocks_.build(p.size(), neighbors_, settings_.forceBlockLevels);
+  // The list pairs only beads in play (a bead retired since the last build made this one).
+  uniformBeads_ = settings_.uniformBeadPairs && beadsUniform(false);
+  uniformBeadsStale_ = false;
   maxDisplacement2_ = 0.0;
   boundAtEvaluation_ = 0.0;  // every displacement is zero: so is the bound
   driftSinceBound_ = 0.0;
@@ -1163,6 +1193,11 @@ void World::computeForces() {
   const bool finish = finishInForces_;
   const bool inOrder = pool_->size() == 1 || blocks_.count() <= 1;
   for (auto& s : scratch_) s->deferred.clear();
+  if (uniformBeadsStale_) {  // the beads were open to change since the last build: all of them
+    uniformBeads_ = settings_.uniformBeadPairs && beadsUniform(true);
+    uniformBeadsStale_ = false;
+  }
+  const bool uniform = uniformBeads_;
   forEachBlock([&](int block, int thread) {
     ForceTally tally;
     PairBatch& b = scratch_[static_cast<std::size_t>(thread)]->batch;
@@ -1247,128 +1282,139 @@ void World::computeForces() {
     // The block's wall contacts first, then its pairs.
     wallForces<kRolling>(first, last, b, tally);
     {
-      for (std::size_t rowBegin = first; rowBegin < last; rowBegin += kRowGrain) {
-        const std::size_t rowEnd = std::min(last, rowBegin + kRowGrain);
-        {
-          // Pass 1: which candidates touch. No branch on the answer (it is close to a coin toss,
-          // so a branch would mispredict half the time): every candidate is written to the list
-          // and the list only advances past the touching ones. The partner kPassOneAhead pairs
-          // ahead is prefetched, since partners are scattered through the bead arrays.
-          const int pairBegin = neighbors_.rowStart[rowBegin];
-          const int pairEnd = neighbors_.rowStart[rowEnd];
-          touchPair.resize(static_cast<std::size_t>(pairEnd - pairBegin) + 1);
-          touchRow.resize(touchPair.size());
-          // Raw pointers, so that the loop keeps them in registers (the stores to the touch lists
-          // could otherwise alias the list's own ints).
-          const double* __restrict x = reinterpret_cast<const double*>(p.position.data());
-          const double* __restrict radius = p.radius.data();
-          const int* __restrict partner = neighbors_.partner.data();
-          std::uint8_t* touchingFlag = neighbors_.touching.data();  // flush writes it too
-          int* __restrict outPair = touchPair.data();
-          int* __restrict outRow = touchRow.data();
-          std::size_t touching = 0;
-          for (std::size_t i = rowBegin; i < rowEnd; ++i) {
-            const int rowStop = neighbors_.rowStart[i + 1];
-            const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-            const double ri = radius[i];
-            for (int k = neighbors_.rowStart[i]; k < rowStop; ++k) {
-              if (k + kPassOneAhead < pairEnd) {
-                const std::size_t ahead = static_cast<std::size_t>(partner[k + kPassOneAhead]);
-                __builtin_prefetch(x + 3 * ahead);
-                __builtin_prefetch(radius + ahead);
-              }
-              const std::size_t j = static_cast<std::size_t>(partner[k]);
-              const double sumRadii = ri + radius[j];
-              const double ddx = xi - x[3 * j], ddy = yi - x[3 * j + 1], ddz = zi - x[3 * j + 2];
-              // The same sum as Eigen's squaredNorm: (x^2 + y^2) + z^2. (A NaN distance passes as
-              // touching here; pass 2 drops it. Written as !(d2 < cut2) this loop ran 35 % slower.)
-              const bool apart = ddx * ddx + ddy * ddy + ddz * ddz >= sumRadii * sumRadii;
-              outPair[touching] = k;
-              outRow[touching] = static_cast<int>(i);
-              touching += apart ? 0 : 1;
-              // Branch only on a contact that ended (rare), not on `apart` (a coin toss): the
-              // flag is read whatever the answer, and the two are combined without a branch.
-              if ((static_cast<unsigned>(apart) & touchingFlag[k]) != 0) {  // a contact ended
-                neighbors_.history.reset(static_cast<std::size_t>(k));
-                touchingFlag[k] = 0;
-              }
+      // The chunk's two passes over its rows' candidates, with the partner's radius, 1/m and 1/I
+      // its own (kUniform false) or the row's bead's (all beads alike: World::uniformBeads_).
+      auto passes = [&](std::size_t rowBegin, std::size_t rowEnd, auto uniformTag) {
+        constexpr bool kUniform = decltype(uniformTag)::value;
+        // Pass 1: which candidates touch. No branch on the answer (it is close to a coin toss,
+        // so a branch would mispredict half the time): every candidate is written to the list
+        // and the list only advances past the touching ones. The partner kPassOneAhead pairs
+        // ahead is prefetched, since partners are scattered through the bead arrays.
+        const int pairBegin = neighbors_.rowStart[rowBegin];
+        const int pairEnd = neighbors_.rowStart[rowEnd];
+        touchPair.resize(static_cast<std::size_t>(pairEnd - pairBegin) + 1);
+        touchRow.resize(touchPair.size());
+        // Raw pointers, so that the loop keeps them in registers (the stores to the touch lists
+        // could otherwise alias the list's own ints).
+        const double* __restrict x = reinterpret_cast<const double*>(p.position.data());
+        const double* __restrict radius = p.radius.data();
+        const int* __restrict partner = neighbors_.partner.data();
+        std::uint8_t* touchingFlag = neighbors_.touching.data();  // flush writes it too
+        int* __restrict outPair = touchPair.data();
+        int* __restrict outRow = touchRow.data();
+        std::size_t touching = 0;
+        for (std::size_t i = rowBegin; i < rowEnd; ++i) {
+          const int rowStop = neighbors_.rowStart[i + 1];
+          const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+          const double ri = radius[i];
+          for (int k = neighbors_.rowStart[i]; k < rowStop; ++k) {
+            if (k + kPassOneAhead < pairEnd) {
+              const std::size_t ahead = static_cast<std::size_t>(partner[k + kPassOneAhead]);
+              __builtin_prefetch(x + 3 * ahead);
+              if constexpr (!kUniform) __builtin_prefetch(radius + ahead);
+            }
+            const std::size_t j = static_cast<std::size_t>(partner[k]);
+            const double sumRadii = ri + (kUniform ? ri : radius[j]);
+            const double ddx = xi - x[3 * j], ddy = yi - x[3 * j + 1], ddz = zi - x[3 * j + 2];
+            // The same sum as Eigen's squaredNorm: (x^2 + y^2) + z^2. (A NaN distance passes as
+            // touching here; pass 2 drops it. Written as !(d2 < cut2) this loop ran 35 % slower.)
+            const bool apart = ddx * ddx + ddy * ddy + ddz * ddz >= sumRadii * sumRadii;
+            outPair[touching] = k;
+            outRow[touching] = static_cast<int>(i);
+            touching += apart ? 0 : 1;
+            // Branch only on a contact that ended (rare), not on `apart` (a coin toss): the
+            // flag is read whatever the answer, and the two are combined without a branch.
+            if ((static_cast<unsigned>(apart) & touchingFlag[k]) != 0) {  // a contact ended
+              neighbors_.history.reset(static_cast<std::size_t>(k));
+              touchingFlag[k] = 0;
             }
           }
-          // Pass 2: the touching pairs (two fixed beads never interact) into batches. The partner's
-          // state and the pair's spring kPassTwoAhead pairs ahead are prefetched: in a large bed
-          // they are not in cache (at 100 000 beads these loads were a third of the gather's time).
-          // Raw pointers again (the batch's stores would otherwise make the loop reload each
-          // vector's data pointer): x, v, w are (N x 3) arrays, the spring (P x 3). The spring,
-          // force and torque are written by flush, so their pointers are not __restrict.
-          const double* __restrict invMass = p.invMass.data();
-          const double* __restrict invInertia = p.invInertia.data();
-          const double* __restrict v = reinterpret_cast<const double*>(p.velocity.data());
-          const double* __restrict w = reinterpret_cast<const double*>(p.angularVelocity.data());
-          const double* spring = reinterpret_cast<const double*>(neighbors_.history.shear.data());
-          const double* fAhead = reinterpret_cast<const double*>(p.force.data());
-          const double* tAhead = reinterpret_cast<const double*>(p.torque.data());
-          for (std::size_t c = 0; c < touching; ++c) {
-            if (c + kPassTwoAhead < touching) {
-              const std::size_t pairAhead = static_cast<std::size_t>(outPair[c + kPassTwoAhead]);
-              const std::size_t ahead = static_cast<std::size_t>(partner[pairAhead]);
+        }
+        // Pass 2: the touching pairs (two fixed beads never interact) into batches. The partner's
+        // state and the pair's spring kPassTwoAhead pairs ahead are prefetched: in a large bed
+        // they are not in cache (at 100 000 beads these loads were a third of the gather's time).
+        // Raw pointers again (the batch's stores would otherwise make the loop reload each
+        // vector's data pointer): x, v, w are (N x 3) arrays, the spring (P x 3). The spring,
+        // force and torque are written by flush, so their pointers are not __restrict.
+        const double* __restrict invMass = p.invMass.data();
+        const double* __restrict invInertia = p.invInertia.data();
+        const double* __restrict v = reinterpret_cast<const double*>(p.velocity.data());
+        const double* __restrict w = reinterpret_cast<const double*>(p.angularVelocity.data());
+        const double* spring = reinterpret_cast<const double*>(neighbors_.history.shear.data());
+        const double* fAhead = reinterpret_cast<const double*>(p.force.data());
+        const double* tAhead = reinterpret_cast<const double*>(p.torque.data());
+        for (std::size_t c = 0; c < touching; ++c) {
+          if (c + kPassTwoAhead < touching) {
+            const std::size_t pairAhead = static_cast<std::size_t>(outPair[c + kPassTwoAhead]);
+            const std::size_t ahead = static_cast<std::size_t>(partner[pairAhead]);
+            if constexpr (!kUniform) {
               __builtin_prefetch(invMass + ahead);
               __builtin_prefetch(invInertia + ahead);
-              __builtin_prefetch(v + 3 * ahead);
-              __builtin_prefetch(w + 3 * ahead);
-              __builtin_prefetch(spring + 3 * pairAhead);
-              // and the partner's sums the pair's share goes to (read, then written back)
-              __builtin_prefetch(fAhead + 3 * ahead, 1);
-              __builtin_prefetch(tAhead + 3 * ahead, 1);
             }
-            const int k = outPair[c];
-            const std::size_t i = static_cast<std::size_t>(outRow[c]);
-            const std::size_t j = static_cast<std::size_t>(partner[k]);
-            const double invMassSum = invMass[i] + invMass[j];
-            if (invMassSum == 0.0) {
-              if (touchingFlag[k]) {
-                neighbors_.history.reset(static_cast<std::size_t>(k));
-                touchingFlag[k] = 0;
-              }
-              continue;
-            }
-            const double ddx = x[3 * i] - x[3 * j], ddy = x[3 * i + 1] - x[3 * j + 1],
-                         ddz = x[3 * i + 2] - x[3 * j + 2];
-            // A bead whose position is not finite (a blow-up, retired at the end of the step)
-            // touches nothing, so that it does not poison its partners' forces. (The same sum as
-            // Eigen's squaredNorm.)
-            if (!std::isfinite(ddx * ddx + ddy * ddy + ddz * ddz)) continue;
-            const int l = b.count++;
-            pairOf[l] = k;
-            beadI[l] = i;
-            beadJ[l] = j;
-            b.dx[l] = ddx;
-            b.dy[l] = ddy;
-            b.dz[l] = ddz;
-            b.radiusI[l] = radius[i];
-            b.radiusJ[l] = radius[j];
-            b.invMassSum[l] = invMassSum;
-            b.invInertiaSum[l] = invInertia[i] + invInertia[j];
-            // A vector's x, y, z (3 doubles at s) into lane l of three batch arrays.
-            auto toLane = [l](double* bx, double* by, double* bz, const double* s) {
-              bx[l] = s[0];
-              by[l] = s[1];
-              bz[l] = s[2];
-            };
-            const std::size_t kk = static_cast<std::size_t>(k);
-            toLane(b.vix, b.viy, b.viz, v + 3 * i);
-            toLane(b.vjx, b.vjy, b.vjz, v + 3 * j);
-            toLane(b.wix, b.wiy, b.wiz, w + 3 * i);
-            toLane(b.wjx, b.wjy, b.wjz, w + 3 * j);
-            toLane(b.sx, b.sy, b.sz, spring + 3 * kk);
-            if constexpr (kRolling == rolling::Model::Epsd2) {
-              const Eigen::Vector3d& q = neighbors_.history.rollingTorque[kk];
-              b.qx[l] = q.x();
-              b.qy[l] = q.y();
-              b.qz[l] = q.z();
-            }
-            if (b.count == PairBatch::kLanes) flush();
+            __builtin_prefetch(v + 3 * ahead);
+            __builtin_prefetch(w + 3 * ahead);
+            __builtin_prefetch(spring + 3 * pairAhead);
+            // and the partner's sums the pair's share goes to (read, then written back)
+            __builtin_prefetch(fAhead + 3 * ahead, 1);
+            __builtin_prefetch(tAhead + 3 * ahead, 1);
           }
-        }  // the two passes' pointers end here: finishBeads below moves the beads
+          const int k = outPair[c];
+          const std::size_t i = static_cast<std::size_t>(outRow[c]);
+          const std::size_t j = static_cast<std::size_t>(partner[k]);
+          const std::size_t jc = kUniform ? i : j;  // whose radius, 1/m and 1/I are j's
+          const double invMassSum = invMass[i] + invMass[jc];
+          if (invMassSum == 0.0) {
+            if (touchingFlag[k]) {
+              neighbors_.history.reset(static_cast<std::size_t>(k));
+              touchingFlag[k] = 0;
+            }
+            continue;
+          }
+          const double ddx = x[3 * i] - x[3 * j], ddy = x[3 * i + 1] - x[3 * j + 1],
+                       ddz = x[3 * i + 2] - x[3 * j + 2];
+          // A bead whose position is not finite (a blow-up, retired at the end of the step)
+          // touches nothing, so that it does not poison its partners' forces. (The same sum as
+          // Eigen's squaredNorm.)
+          if (!std::isfinite(ddx * ddx + ddy * ddy + ddz * ddz)) continue;
+          const int l = b.count++;
+          pairOf[l] = k;
+          beadI[l] = i;
+          beadJ[l] = j;
+          b.dx[l] = ddx;
+          b.dy[l] = ddy;
+          b.dz[l] = ddz;
+          b.radiusI[l] = radius[i];
+          b.radiusJ[l] = radius[jc];
+          b.invMassSum[l] = invMassSum;
+          b.invInertiaSum[l] = invInertia[i] + invInertia[jc];
+          // A vector's x, y, z (3 doubles at s) into lane l of three batch arrays.
+          auto toLane = [l](double* bx, double* by, double* bz, const double* s) {
+            bx[l] = s[0];
+            by[l] = s[1];
+            bz[l] = s[2];
+          };
+          const std::size_t kk = static_cast<std::size_t>(k);
+          toLane(b.vix, b.viy, b.viz, v + 3 * i);
+          toLane(b.vjx, b.vjy, b.vjz, v + 3 * j);
+          toLane(b.wix, b.wiy, b.wiz, w + 3 * i);
+          toLane(b.wjx, b.wjy, b.wjz, w + 3 * j);
+          toLane(b.sx, b.sy, b.sz, spring + 3 * kk);
+          if constexpr (kRolling == rolling::Model::Epsd2) {
+            const Eigen::Vector3d& q = neighbors_.history.rollingTorque[kk];
+            b.qx[l] = q.x();
+            b.qy[l] = q.y();
+            b.qz[l] = q.z();
+          }
+          if (b.count == PairBatch::kLanes) flush();
+        }
+      };
+      for (std::size_t rowBegin = first; rowBegin < last; rowBegin += kRowGrain) {
+        const std::size_t rowEnd = std::min(last, rowBegin + kRowGrain);
+        if (uniform)
+          passes(rowBegin, rowEnd, std::true_type{});
+        else
+          passes(rowBegin, rowEnd, std::false_type{});
+        // The two passes' pointers end with them: finishBeads below moves the beads.
         // The chunk's beads have all their forces now (their rows and every row above them in the
         // block are evaluated), but for the cross shares from blocks below: while their data is in
         // cache, the second half-step (finishBeads).

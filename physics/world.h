@@ -116,6 +116,11 @@ struct WorldSettings {
   /// same lists at the same steps, for fewer passes over the beads. false evaluates it at every
   /// test (for comparison). The results do not depend on it.
   bool skipBoundEvaluations = true;
+  /// When every bead in play has the same radius, 1/m and 1/I (a bed of one kind of bead, as in
+  /// every disc case), the pair loop takes the partner's from the row's own bead and loads only
+  /// its position and motion: the same numbers, so the same results, for fewer loads
+  /// (World::uniformBeads). false always loads the partner's own (for comparison).
+  bool uniformBeadPairs = true;
   double impactSpeed = 2.0;         ///< for the contact-time check (unit: m/s)
   bool forceTimeStep = false;       ///< run even if dt fails the check
   bool trackElasticEnergy = false;  ///< sum contact elastic energy each step
@@ -176,6 +181,9 @@ class World {
   int broadphaseTiles() const;
   /// Bullet's counts so far: pair-cache refreshes, proxies put into and taken out of the tiles.
   const BroadphaseStats& broadphaseStats() const;
+  /// Whether the pair loop takes the partner's radius, 1/m and 1/I from the row's own bead (every
+  /// bead alike: WorldSettings::uniformBeadPairs), as found at the last list build or since.
+  bool uniformBeads() const { return uniformBeads_; }
   /// The frame Bullet finds pairs in now (WorldSettings::broadphaseFrame), and Auto's measures.
   const BroadphaseFrameChoice& broadphaseFrame() const { return frame_; }
   const StepDiagnostics& diagnostics() const { return diag_; }
@@ -369,6 +377,14 @@ class World {
   int frameVotes_ = 0;                 ///< builds in a row the other frame was the better
   bool prepared_ = false;
   bool neighborsStale_ = true;
+  /// Every bead the list can pair has the same radius, 1/m and 1/I (WorldSettings::
+  /// uniformBeadPairs): found at each list build over the beads in play (the list pairs no
+  /// other), and over every bead after the beads were open to change (particles()).
+  bool uniformBeads_ = false;
+  bool uniformBeadsStale_ = true;
+  /// Whether the beads whose lost flag is 0 (or every bead: includeLost) share one radius, 1/m
+  /// and 1/I.
+  bool beadsUniform(bool includeLost) const;
   void (World::*computeForcesFn_)() = nullptr;
   StepDiagnostics diag_;
 };

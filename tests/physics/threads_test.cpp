@@ -118,6 +118,53 @@ TEST(Threads, KeptOrFreedBuildArraysGiveTheSameBits) {
   }
 }
 
+// A bed of one kind of bead takes each partner's radius, 1/m and 1/I from the row's own bead
+// (WorldSettings::uniformBeadPairs): the same numbers, so the same bits as loading the partner's,
+// for every rolling model and on two threads. A bead fixed by hand between steps (1/m = 0) makes
+// the beads unlike: the loop loads the partner's own from the next step on, and the bits still
+// match the run that always loads them.
+TEST(Threads, PartnersTakenFromTheRowsBeadGiveTheSameBits) {
+  auto run = [](rolling::Model model, int threads, bool uniformPairs, bool fixOne) {
+    DiscCase c;
+    c.fillFraction = 0.012;
+    c.disc.inclination = 0.9;
+    c.world.threads = threads;
+    c.world.rollingModel = model;
+    c.world.uniformBeadPairs = uniformPairs;
+    auto world = makeDiscWorld(c);
+    world->advance(0.05);
+    const bool alikeBefore = world->uniformBeads();
+    if (fixOne) world->particles().fix(world->particles().size() / 2);
+    world->disc()->setAngularSpeed(4.0);
+    world->advance(0.02);
+    struct {
+      std::uint64_t hash;
+      bool alikeBefore, alikeAfter;
+      int contacts;
+    } r{stateHash(world->particles()), alikeBefore, world->uniformBeads(),
+        world->diagnostics().contactsPP};
+    return r;
+  };
+  for (rolling::Model model : {rolling::Model::Edem, rolling::Model::Cdt, rolling::Model::Epsd2})
+    for (int threads : {1, 2}) {
+      const auto alike = run(model, threads, true, false),
+                 loaded = run(model, threads, false, false);
+      SCOPED_TRACE(testing::Message()
+                   << "model " << static_cast<int>(model) << ", " << threads << " thread(s)");
+      EXPECT_GT(alike.contacts, 500);
+      EXPECT_TRUE(alike.alikeBefore);
+      EXPECT_TRUE(alike.alikeAfter);
+      EXPECT_FALSE(loaded.alikeAfter);
+      EXPECT_EQ(alike.hash, loaded.hash);
+    }
+  const auto fixed = run(rolling::Model::Edem, 1, true, true);
+  const auto fixedLoaded = run(rolling::Model::Edem, 1, false, true);
+  EXPECT_TRUE(fixed.alikeBefore);
+  EXPECT_FALSE(fixed.alikeAfter);
+  EXPECT_EQ(fixed.hash, fixedLoaded.hash);
+  EXPECT_NE(fixed.hash, run(rolling::Model::Edem, 1, true, false).hash);  // the fix took hold
+}
+
 TEST(Threads, PoolRunsTheJobOnceOnEveryThread) {
   ThreadPool pool(3);
   EXPECT_EQ(pool.size(), 3);
