@@ -16,7 +16,7 @@
 //   bench_disc [--fd 2,5] [--ai 50] [--rs 10] [--warmup 1.0] [--measure 0.5] [--skin 2e-3]
 //              [--broadphase sap,dbvt,sap-lab,sap-pan,...] [--verlet relative,half-skin]
 //              [--tiles 0,1,2] [--threads 1,2]
-//              [--reps 5] [--core-probe]
+//              [--reps 5] [--core-probe] [--cpu C]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -92,6 +92,13 @@ int main(int argc, char** argv) {
   std::string rolling = "edem";
   int reps = 5;
   bool probeCores = false;
+  int cpu = -1;
+  app.add_option("--cpu", cpu,
+                 "time the one-thread variants pinned to this CPU (the host's vCPUs differ in "
+                 "speed, and drift, for minutes at a time); -1 = wherever the system puts them. "
+                 "Variants with more threads use every CPU the process may")
+      ->check(CLI::Range(-1, CPU_SETSIZE - 1))
+      ->capture_default_str();
   app.add_option("--fd", fills, "filling degrees, % (list)")->delimiter(',')->capture_default_str();
   app.add_flag(
       "--core-probe", probeCores,
@@ -155,6 +162,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 7))
       ->capture_default_str();
   if (const auto code = discsim::parseCommandLine(app, argc, argv)) return *code;
+  cpu_set_t allowed;  // the CPUs this process may use, restored after each pinned round
+  if (pthread_getaffinity_np(pthread_self(), sizeof allowed, &allowed) != 0) return 1;
+  if (cpu >= 0 && !CPU_ISSET(cpu, &allowed)) {
+    std::fprintf(stderr, "bench_disc: --cpu %d: not one of the CPUs this process may use\n", cpu);
+    return 2;
+  }
 
   std::vector<Variant> variants;
   for (double fd : fills)
@@ -208,12 +221,15 @@ int main(int argc, char** argv) {
   const long stepsPerRound = std::max(1L, std::lround(measure / dt / reps));
   for (int r = 0; r < reps; ++r)
     for (Variant& v : variants) {
+      const bool pinned = v.threads == 1 && cpu >= 0;
+      if (pinned && !pinThisThread(cpu)) return 1;
       const discsim::StepDiagnostics before = v.world->diagnostics();
       const auto t0 = std::chrono::steady_clock::now();
       const double cpu0 = processCpuSeconds();
       double guard = 0.0;
       if (!timedSteps(v, stepsPerRound, guard)) return 4;
       v.cpu.push_back(processCpuSeconds() - cpu0);
+      if (pinned && pthread_setaffinity_np(pthread_self(), sizeof allowed, &allowed) != 0) return 1;
       v.guard.push_back(guard);
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
