@@ -14,7 +14,7 @@
 // timed loop runs after every step as `discsim run` does; us/step includes it.
 //
 //   bench_disc [--fd 2,5] [--ai 50] [--rs 10] [--warmup 1.0] [--measure 0.5] [--skin 2e-3]
-//              [--broadphase sap,dbvt,sap-lab,sap-pan,...] [--verlet relative,half-skin]
+//              [--broadphase sap,dbvt,sap-lab,sap-pan,...] [--verlet pairs,relative,half-skin]
 //              [--tiles 0,1,2] [--threads 1,2]
 //              [--reps 5] [--core-probe] [--cpu C]
 #include <CLI/CLI.hpp>
@@ -42,7 +42,7 @@ using discsim::bench::printCoreProbe;
 struct Variant {
   double fd = 0.0, skin = 0.0;
   std::string broadphase;  ///< sap, dbvt (frame auto), with -lab or -pan: that frame
-  std::string verlet;      ///< relative, half-skin (WorldSettings::verletCriterion)
+  std::string verlet;      ///< pairs, relative, half-skin (WorldSettings::verletCriterion)
   int threads = 1;
   discsim::DiscCase c;
   std::unique_ptr<discsim::World> world;
@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
   std::vector<int> threadCounts{1};
   std::vector<int> tileCounts{0};
   std::vector<int> groupSizes{discsim::WorldSettings{}.broadphaseGroup};
-  std::vector<std::string> verlets{"relative"};
+  std::vector<std::string> verlets{"pairs"};
   std::string rolling = "edem";
   int reps = 5;
   bool probeCores = false;
@@ -120,11 +120,12 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"sap", "dbvt", "sap-lab", "dbvt-lab", "sap-pan", "dbvt-pan"}))
       ->capture_default_str();
   app.add_option("--verlet", verlets,
-                 "when the Verlet list is built again (list): relative (once beads that could "
-                 "meet may have closed in by the skin), half-skin (once any bead has moved half "
-                 "the skin); the v column shows r or h")
+                 "when the Verlet list is built again (list): pairs (once a pair the list left out "
+                 "touches: the relative bound, then the pairs where it nears the skin), relative "
+                 "(once beads that could meet may have closed in by the skin), half-skin (once any "
+                 "bead has moved half the skin); the v column shows p, r or h")
       ->delimiter(',')
-      ->check(CLI::IsMember({"relative", "half-skin"}))
+      ->check(CLI::IsMember({"relative", "pairs", "half-skin"}))
       ->capture_default_str();
   app.add_option("--threads", threadCounts, "thread counts (list)")
       ->delimiter(',')
@@ -199,9 +200,10 @@ int main(int argc, char** argv) {
                     : b.find("-pan") != std::string::npos ? discsim::BroadphaseFrame::Pan
                                                           : discsim::BroadphaseFrame::Auto;
                 v.c.world.threads = t;
-                v.c.world.verletCriterion = verlet == "half-skin"
-                                                ? discsim::VerletCriterion::HalfSkin
-                                                : discsim::VerletCriterion::RelativeDisplacement;
+                v.c.world.verletCriterion =
+                    verlet == "half-skin" ? discsim::VerletCriterion::HalfSkin
+                    : verlet == "pairs"   ? discsim::VerletCriterion::RelativePairs
+                                          : discsim::VerletCriterion::RelativeDisplacement;
                 v.c.world.broadphaseTiles = tiles;
                 v.c.world.broadphaseGroup = group;
                 v.c.world.keepBuildArraysBelow = static_cast<std::size_t>(keepArraysBelow);
@@ -268,8 +270,10 @@ int main(int argc, char** argv) {
          (v.world->broadphaseFrame().pan ? "pan" : "lab") + "/" +
          std::to_string(v.world->broadphaseFrame().switches))
             .c_str(),
-        v.verlet == "half-skin" ? "h" : "r", v.threads, 1e-6 * rate,
-        1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
+        v.verlet == "half-skin" ? "h"
+        : v.verlet == "pairs"   ? "p"
+                                : "r",
+        v.threads, 1e-6 * rate, 1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
         1e-6 * *std::max_element(v.rate.begin(), v.rate.end()), 1e6 * n / rate,
         1e6 * median(v.cpu) / static_cast<double>(stepsPerRound),
         1e6 * median(v.guard) / static_cast<double>(stepsPerRound), 100 * bp / staged,
@@ -280,10 +284,12 @@ int main(int argc, char** argv) {
     const discsim::World::BoundTests& b = v.world->boundTests();
     const double evaluations = static_cast<double>(b.evaluations);
     std::printf(
-        "       relative criterion since the start: %ld bound evaluations, %ld tests known "
-        "without (%.1f evaluations a build)\n",
-        b.evaluations, b.skips,
-        evaluations / static_cast<double>(std::max(v.world->diagnostics().listBuilds, 1L)));
+        "       relative criterion since the start: %ld bound evaluations, %ld measures of the "
+        "watched pairs alone, %ld tests known without (%.1f evaluations a build); %ld bead "
+        "pairs examined, %ld measured\n",
+        b.evaluations, b.pairMeasures, b.skips,
+        evaluations / static_cast<double>(std::max(v.world->diagnostics().listBuilds, 1L)),
+        b.pairsExamined, b.pairsMeasured);
   }
   return 0;
 }

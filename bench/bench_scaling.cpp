@@ -34,7 +34,8 @@
 //
 //   bench_scaling [--beads 1000,5000,20000,100000] [--threads 1,2] [--settle 0.2] [--warmup 0.1]
 //                 [--measure 0.04] [--similarity froude|rpm] [--broadphase sap|dbvt]
-//                 [--tiles 0] [--frame auto|lab|pan] [--skin 2e-3] [--verlet relative|half-skin]
+//                 [--tiles 0] [--frame auto|lab|pan] [--skin 2e-3] [--verlet
+//                 pairs|relative|half-skin]
 //                 [--rounds 1] [--cpu C] [--state-dir DIR] [--core-probe] [--reference 5000]
 //
 // --rounds K runs the sizes K times in turn and ends with each size's median rate and its median
@@ -260,7 +261,7 @@ int main(int argc, char** argv) {
   std::string broadphase = "sap";
   std::string similarity = "froude";
   std::string frame = "auto";
-  std::string verlet = "relative";
+  std::string verlet = "pairs";
   double settle = 0.2, warmup = 0.1, seconds = 0.04;
   double skin = discsim::WorldSettings{}.skin;
   int rounds = 1;
@@ -279,10 +280,13 @@ int main(int argc, char** argv) {
                  "the other has been better for 3 builds), lab, pan")
       ->check(CLI::IsMember({"auto", "lab", "pan"}))
       ->capture_default_str();
-  app.add_option("--verlet", verlet,
-                 "when the Verlet list is built again: relative (once beads that could meet may "
-                 "have closed in by the skin), half-skin (once any bead has moved half the skin)")
-      ->check(CLI::IsMember({"relative", "half-skin"}))
+  app.add_option(
+         "--verlet", verlet,
+         "when the Verlet list is built again: pairs (once a pair the list left out touches: "
+         "the relative bound, then the pairs where it nears the skin), relative (once beads "
+         "that could meet may have closed in by the skin), half-skin (once any bead has "
+         "moved half the skin)")
+      ->check(CLI::IsMember({"relative", "pairs", "half-skin"}))
       ->capture_default_str();
   app.add_option("--threads", threadCounts,
                  "worker threads (list: each round runs every size at each count)")
@@ -403,6 +407,7 @@ int main(int argc, char** argv) {
                                          : discsim::BroadphaseFrame::Auto,
                         tiles, group, static_cast<std::size_t>(keepArraysBelow), skin,
                         verlet == "half-skin" ? discsim::VerletCriterion::HalfSkin
+                        : verlet == "pairs"   ? discsim::VerletCriterion::RelativePairs
                                               : discsim::VerletCriterion::RelativeDisplacement,
                         reorderEvery, stateDir);
           } catch (const std::exception& e) {

@@ -2,6 +2,7 @@
 #include "physics/displacement_cells.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
@@ -24,6 +25,11 @@ std::uint64_t packKey(std::int64_t x, std::int64_t y, std::int64_t z) {
 }  // namespace
 
 void DisplacementCells::clear() {
+  releaseMemory(beadStart_);
+  releaseMemory(beadOfCell_);
+  releaseMemory(radius_);
+  releaseMemory(watched_);
+  releaseMemory(watchedEntry_);
   releaseMemory(cellOfBead_);
   releaseMemory(neighborStart_);
   releaseMemory(neighbor_);
@@ -33,7 +39,10 @@ void DisplacementCells::clear() {
 std::size_t DisplacementCells::bytes() const {
   return cellOfBead_.capacity() * sizeof(std::uint32_t) +
          (neighborStart_.capacity() + neighbor_.capacity()) * sizeof(std::uint32_t) +
-         box_.capacity() * sizeof(double);
+         box_.capacity() * sizeof(double) +
+         (beadStart_.capacity() + beadOfCell_.capacity()) * sizeof(std::uint32_t) +
+         radius_.capacity() * sizeof(double) + watched_.capacity() * sizeof(Watched) +
+         watchedEntry_.capacity();
 }
 
 void DisplacementCells::build(const std::vector<Eigen::Vector3d>& atBuild,
@@ -81,9 +90,29 @@ void DisplacementCells::build(const std::vector<Eigen::Vector3d>& atBuild,
   box_.shrink_to_fit();
 }
 
-double DisplacementCells::closingBound2(const std::vector<Eigen::Vector3d>& position,
-                                        const std::vector<Eigen::Vector3d>& atBuild,
-                                        const std::vector<std::uint8_t>& lost) {
+void DisplacementCells::build(const std::vector<Eigen::Vector3d>& atBuild,
+                              const std::vector<std::uint8_t>& lost,
+                              const std::vector<double>& radius, double cell) {
+  build(atBuild, lost, cell);
+  const std::size_t n = cellOfBead_.size(), cells = cellCount();
+  radius_.assign(radius.begin(), radius.begin() + static_cast<std::ptrdiff_t>(n));
+  beadStart_.assign(cells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (cellOfBead_[i] != kNoCell) ++beadStart_[cellOfBead_[i] + 1];
+  for (std::size_t a = 0; a < cells; ++a) beadStart_[a + 1] += beadStart_[a];
+  beadOfCell_.resize(beadStart_[cells]);
+  beadOfCell_.shrink_to_fit();
+  std::vector<std::uint32_t> next(beadStart_.begin(), beadStart_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    if (cellOfBead_[i] != kNoCell)
+      beadOfCell_[next[cellOfBead_[i]]++] = static_cast<std::uint32_t>(i);
+  watched_.clear();
+  watchedEntry_.assign(neighbor_.size(), 0);
+}
+
+void DisplacementCells::fillBoxes(const std::vector<Eigen::Vector3d>& position,
+                                  const std::vector<Eigen::Vector3d>& atBuild,
+                                  const std::vector<std::uint8_t>& lost) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const std::size_t cells = cellCount();
   for (std::size_t a = 0; a < cells; ++a) {
@@ -102,6 +131,13 @@ double DisplacementCells::closingBound2(const std::vector<Eigen::Vector3d>& posi
       b[3 + k] = std::max(b[3 + k], d);
     }
   }
+}
+
+double DisplacementCells::closingBound2(const std::vector<Eigen::Vector3d>& position,
+                                        const std::vector<Eigen::Vector3d>& atBuild,
+                                        const std::vector<std::uint8_t>& lost) {
+  fillBoxes(position, atBuild, lost);
+  const std::size_t cells = cellCount();
   double worst = 0.0;
   for (std::size_t a = 0; a < cells; ++a) {
     const double* ba = &box_[6 * a];
@@ -118,6 +154,80 @@ double DisplacementCells::closingBound2(const std::vector<Eigen::Vector3d>& posi
     }
   }
   return worst;
+}
+
+DisplacementCells::Slack DisplacementCells::evaluatePairs(
+    const std::vector<Eigen::Vector3d>& position, const std::vector<Eigen::Vector3d>& atBuild,
+    const std::vector<std::uint8_t>& lost, double skin, double watch, double far) {
+  fillBoxes(position, atBuild, lost);
+  const std::size_t cells = cellCount();
+  const double watch2 = watch * watch;
+  if (watchedEntry_.size() != neighbor_.size()) watchedEntry_.assign(neighbor_.size(), 0);
+  double calm2 = 0.0;  // the largest bound below the watch level, squared
+  for (std::size_t a = 0; a < cells; ++a) {
+    const double* ba = &box_[6 * a];
+    if (!(ba[0] <= ba[3])) continue;  // no bead in play left in it
+    for (std::uint32_t e = neighborStart_[a]; e < neighborStart_[a + 1]; ++e) {
+      if (watchedEntry_[e]) continue;  // its pairs are watched already
+      const std::uint32_t bc = neighbor_[e];
+      const double* bb = &box_[6 * static_cast<std::size_t>(bc)];
+      if (!(bb[0] <= bb[3])) continue;
+      double s2 = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        const double g = std::max(ba[3 + k] - bb[k], bb[3 + k] - ba[k]);
+        s2 += g * g;
+      }
+      if (s2 < watch2) {
+        calm2 = std::max(calm2, s2);
+        continue;
+      }
+      // Watched from now until the next build, bead by bead: the pairs the list left out that
+      // could still meet. Both limits with a rounding allowance on the side of watching (the
+      // list's own test, BulletBroadphase, may have rounded its distance the other way, in
+      // another frame).
+      watchedEntry_[e] = 1;
+      for (std::uint32_t u = beadStart_[a]; u < beadStart_[a + 1]; ++u) {
+        const std::uint32_t i = beadOfCell_[u];
+        for (std::uint32_t v = bc == a ? u + 1 : beadStart_[bc]; v < beadStart_[bc + 1]; ++v) {
+          const std::uint32_t j = beadOfCell_[v];
+          ++examined_;
+          const double reach = radius_[i] + radius_[j];
+          const double listed = reach + skin, meet = reach + 2.0 * far;
+          const double d2 = (atBuild[i] - atBuild[j]).squaredNorm();
+          if (d2 < listed * listed * (1.0 - 1e-9) || !(d2 < meet * meet * (1.0 + 1e-9))) continue;
+          watched_.push_back({i, j, reach});
+        }
+      }
+    }
+  }
+  Slack slack = measureWatched(position, lost);
+  // (A NaN bound is no bound: slack 0, the boxes are evaluated again at the next test.)
+  const double calm = std::sqrt(calm2);
+  slack.boxes = calm < skin ? (skin - calm) / (2.0 * std::sqrt(3.0)) * (1.0 - 1e-9) : 0.0;
+  return slack;
+}
+
+bool DisplacementCells::radiiAre(const std::vector<double>& radius) const {
+  if (radius.size() < radius_.size()) return false;
+  for (std::size_t i = 0; i < radius_.size(); ++i)
+    if (cellOfBead_[i] != kNoCell &&
+        std::bit_cast<std::uint64_t>(radius[i]) != std::bit_cast<std::uint64_t>(radius_[i]))
+      return false;
+  return true;
+}
+
+DisplacementCells::Slack DisplacementCells::measureWatched(
+    const std::vector<Eigen::Vector3d>& position, const std::vector<std::uint8_t>& lost) const {
+  double gap = std::numeric_limits<double>::infinity();
+  for (const Watched& w : watched_) {
+    if (lost[w.i] || lost[w.j]) continue;
+    gap = std::min(gap, (position[w.i] - position[w.j]).norm() - w.reach);
+  }
+  Slack slack;
+  // Touching at a gap of a picometre or less, or not finite: the list is built again.
+  slack.expired = !(gap > 1e-12);
+  slack.pairs = slack.expired ? 0.0 : 0.5 * gap * (1.0 - 1e-9);
+  return slack;
 }
 
 }  // namespace discsim

@@ -39,6 +39,8 @@ World::World(const MaterialSet& materials, const WorldSettings& settings)
   if (settings_.forceBlockLevels < 0 || settings_.forceBlockLevels > 7)
     throw std::invalid_argument("force block levels must be in [0, 7]");
   if (settings_.reorderInterval < 0) throw std::invalid_argument("reorder interval must be >= 0");
+  if (!(settings_.pairWatchInSkins > 0.0 && settings_.pairWatchInSkins <= 1.0))
+    throw std::invalid_argument("pair watch level must be in (0, 1] skins");
   broadphase_->setTiles(settings_.broadphaseTiles);
   broadphase_->setGroupSize(settings_.broadphaseGroup);
   broadphase_->setParallelFor(pool_->size(),
@@ -651,7 +653,9 @@ void World::updateNeighbors() {
   uniformBeadsStale_ = false;
   maxDisplacement2_ = 0.0;
   boundAtEvaluation_ = 0.0;  // every displacement is zero: so is the bound
-  driftSinceBound_ = 0.0;
+  driftSinceBound_ = driftSincePairs_ = 0.0;
+  pairSlack_ = {};  // the pair test evaluates at its first test (past half the skin)
+  touchedByHand_ = false;
   neighborsStale_ = false;
   ++diag_.listBuilds;
   const double beads = static_cast<double>(std::max<std::size_t>(active, 1));
@@ -662,13 +666,13 @@ void World::updateNeighbors() {
 
 double World::farDisplacement() const {
   const double halfSkin = 0.5 * settings_.skin;
-  return settings_.verletCriterion == VerletCriterion::RelativeDisplacement
+  return settings_.verletCriterion != VerletCriterion::HalfSkin
              ? kFarDisplacementInSkins * settings_.skin
              : halfSkin;
 }
 
 void World::buildDisplacementCells() {
-  if (settings_.verletCriterion != VerletCriterion::RelativeDisplacement) {
+  if (settings_.verletCriterion == VerletCriterion::HalfSkin) {
     displacementCells_.clear();
     return;
   }
@@ -678,18 +682,32 @@ void World::buildDisplacementCells() {
   double rMax = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!p.lost[i]) rMax = std::max(rMax, p.radius[i]);
-  displacementCells_.build(positionAtBuild_, p.lost, 2.0 * rMax + 2.0 * farDisplacement());
+  const double cell = 2.0 * rMax + 2.0 * farDisplacement();
+  if (settings_.verletCriterion == VerletCriterion::RelativePairs)
+    displacementCells_.build(positionAtBuild_, p.lost, p.radius, cell);
+  else
+    displacementCells_.build(positionAtBuild_, p.lost, cell);
 }
 
 bool World::listExpired() {
   const double halfSkin = 0.5 * settings_.skin;
+  if (touchedByHand_ && settings_.verletCriterion == VerletCriterion::RelativePairs) {
+    // A bead whose radius was changed by hand since the build: the watched pairs and the cells
+    // assumed the build's radii.
+    touchedByHand_ = false;
+    if (!displacementCells_.radiiAre(particles_.radius)) return true;
+  }
   // While no bead has moved half the skin, no pair can have closed in by the skin: no test.
   if (!(maxDisplacement2_ > halfSkin * halfSkin)) return false;
   if (settings_.verletCriterion == VerletCriterion::HalfSkin || displacementCells_.empty())
     return true;
   // A rounding allowance on both limits: the list is rebuilt a hair early, never late.
   const double far = farDisplacement() * (1.0 - 1e-9);
-  if (!(maxDisplacement2_ < far * far)) return true;
+  if (!(maxDisplacement2_ < far * far)) {
+    ++boundCounts_.farBuilds;
+    return true;
+  }
+  if (settings_.verletCriterion == VerletCriterion::RelativePairs) return pairTestExpired();
   const double skin = settings_.skin * (1.0 - 1e-9);
   // The bound at its last evaluation plus what the drifts since could have added to it: each
   // component of a cell pair's gap grows by at most twice the farthest any bead moved (the two
@@ -708,6 +726,36 @@ bool World::listExpired() {
   boundAtEvaluation_ = std::sqrt(bound2);
   driftSinceBound_ = 0.0;
   return !(bound2 < skin * skin);
+}
+
+bool World::pairTestExpired() {
+  if (driftSinceBound_ < pairSlack_.boxes) {
+    if (driftSincePairs_ < pairSlack_.pairs) {
+      ++boundCounts_.skips;
+      return false;
+    }
+    const auto t0 = Clock::now();
+    const DisplacementCells::Slack s =
+        displacementCells_.measureWatched(particles_.position, particles_.lost);
+    diag_.broadphaseSeconds += secondsSince(t0);
+    ++boundCounts_.pairMeasures;
+    boundCounts_.pairsMeasured += static_cast<long>(displacementCells_.watchedPairs());
+    pairSlack_.pairs = s.pairs;
+    driftSincePairs_ = 0.0;
+    boundCounts_.touchBuilds += s.expired ? 1 : 0;
+    return s.expired;
+  }
+  const auto t0 = Clock::now();
+  pairSlack_ = displacementCells_.evaluatePairs(
+      particles_.position, positionAtBuild_, particles_.lost, settings_.skin,
+      settings_.pairWatchInSkins * settings_.skin, farDisplacement());
+  diag_.broadphaseSeconds += secondsSince(t0);
+  ++boundCounts_.evaluations;
+  boundCounts_.pairsExamined = static_cast<long>(displacementCells_.pairsExamined());
+  boundCounts_.pairsMeasured += static_cast<long>(displacementCells_.watchedPairs());
+  driftSinceBound_ = driftSincePairs_ = 0.0;
+  boundCounts_.touchBuilds += pairSlack_.expired ? 1 : 0;
+  return pairSlack_.expired;
 }
 
 void World::step() { advanceSteps(1); }
@@ -888,7 +936,9 @@ void World::endFirstHalf() {
   for (double v2 : threadMaxSpeed2_) maxV2 = std::max(maxV2, v2);
   // No bead moved farther than dt |v|max in this drift; a rounding allowance on top (x + dt v is
   // rounded to the position's last bit, 2.2e-16 relative).
-  driftSinceBound_ += settings_.timeStep * std::sqrt(maxV2) * (1.0 + 1e-12) + 1e-15;
+  const double drift = settings_.timeStep * std::sqrt(maxV2) * (1.0 + 1e-12) + 1e-15;
+  driftSinceBound_ += drift;
+  driftSincePairs_ += drift;
 }
 
 void World::prepareSecondHalf() {

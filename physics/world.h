@@ -47,9 +47,13 @@ enum class BroadphaseFrame { Auto, Lab, Pan };
 /// half the skin since the last build. RelativeDisplacement: once two beads that could meet may
 /// have closed in on each other by the skin (bounded over cells of the bed), or any bead has
 /// moved kFarDisplacementInSkins skins; the pan's list then holds the beads within that distance
-/// of it. Both keep every contact; the relative criterion keeps a list about twice as long in a
-/// flowing bed, whose neighbours move together.
-enum class VerletCriterion { HalfSkin, RelativeDisplacement };
+/// of it. RelativePairs: the relative criterion, then, where its bound reaches
+/// WorldSettings::pairWatchInSkins skins, the pairs the list left out measured one by one: the
+/// list is built again at the first step at which one of them touches (or a bead has moved
+/// kFarDisplacementInSkins skins). All three keep every contact; the relative criterion keeps a
+/// list about twice as long in a flowing bed, whose neighbours move together, and the pair test
+/// longer again.
+enum class VerletCriterion { HalfSkin, RelativeDisplacement, RelativePairs };
 inline constexpr double kFarDisplacementInSkins = 1.5;
 /// BroadphaseFrame::Auto changes frame when the beads have moved, in the other frame, less than
 /// this share of their motion in the frame in use, over each of kFrameSwitchBuilds intervals
@@ -71,7 +75,11 @@ struct WorldSettings {
   double timeStep = 4.0e-5;                  ///< dt (unit: s)
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< (unit: m/s^2)
   double skin = 3.0e-3;                      ///< Verlet skin (unit: m)
-  VerletCriterion verletCriterion = VerletCriterion::RelativeDisplacement;
+  VerletCriterion verletCriterion = VerletCriterion::RelativePairs;
+  /// The pair test (RelativePairs) watches, bead by bead, the cell pairs whose bound reaches this
+  /// many skins, in (0, 1]: lower watches more pairs, higher evaluates the cells more often. The
+  /// list is built again at the same steps whatever it is (the results do not depend on it).
+  double pairWatchInSkins = 0.75;
   rolling::Model rollingModel = rolling::Model::Edem;
   double broadphaseScale = 100.0;  ///< Bullet units per metre
   BroadphaseKind broadphase = BroadphaseKind::SweepAndPrune;
@@ -192,6 +200,11 @@ class World {
   struct BoundTests {
     long evaluations = 0;
     long skips = 0;
+    long pairMeasures = 0;   ///< the pair test's measures of its watched pairs alone
+    long pairsExamined = 0;  ///< bead pairs its evaluations looked at, to watch or not
+    long pairsMeasured = 0;  ///< watched pairs measured, summed over evaluations and measures
+    long farBuilds = 0;      ///< lists given up because a bead reached the far limit
+    long touchBuilds = 0;    ///< and because a pair the pair test watched touched
   };
   const BoundTests& boundTests() const { return boundCounts_; }
   const NeighborList& neighbors() const { return neighbors_; }
@@ -357,8 +370,21 @@ class World {
   double boundAtEvaluation_ = std::numeric_limits<double>::infinity();
   /// The sum over the drifts since of the farthest any bead moved in each (unit: m).
   double driftSinceBound_ = 0.0;
+  /// The pair test's slacks at its last evaluation and measure (VerletCriterion::RelativePairs):
+  /// the list stands while driftSinceBound_ stays below the first and driftSincePairs_ below the
+  /// second (unit: m). Zero when unknown, so that the next test evaluates.
+  DisplacementCells::Slack pairSlack_;
+  double driftSincePairs_ = 0.0;
+  /// The beads may have been changed by hand since the last test (World::particles()).
+  bool touchedByHand_ = false;
   BoundTests boundCounts_;
-  void forgetBound() { boundAtEvaluation_ = std::numeric_limits<double>::infinity(); }
+  void forgetBound() {
+    boundAtEvaluation_ = std::numeric_limits<double>::infinity();
+    pairSlack_ = {};
+    touchedByHand_ = true;
+  }
+  /// The pair test (VerletCriterion::RelativePairs) past the far limit's check.
+  bool pairTestExpired();
   /// The list is built again before this step's forces (WorldSettings::verletCriterion).
   bool listExpired();
   /// Bins the beads for the relative criterion at positionAtBuild_ (clears them otherwise).

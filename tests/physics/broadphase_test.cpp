@@ -543,6 +543,7 @@ TEST(Broadphase, GroupsOfBeadsGiveTheTrajectoryOfAProxyPerBead) {
     c.disc.inclination = 0.9;
     c.world.broadphaseGroup = group;
     c.world.broadphaseTiles = tiles;
+    c.world.reorderInterval = 4;  // several re-sorts (and so regroupings) in the run's builds
     auto world = makeDiscWorld(c);
     world->advance(0.05);
     world->disc()->setAngularSpeed(4.0);

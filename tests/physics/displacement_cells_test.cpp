@@ -138,6 +138,117 @@ TEST(DisplacementCells, BoundGrowsByAtMostTwoRootThreeTimesTheFarthestMove) {
   }
 }
 
+// The pair test (VerletCriterion::RelativePairs) on beads of radii 0.9-1 r at random in a cube,
+// a list with a 3 mm skin and a far limit of 1.5 skins.
+constexpr double kSkin = 3e-3, kFar = 1.5 * kSkin;
+
+struct PairField {
+  Field f;
+  std::vector<double> radius;
+  double cell = 0.0;
+};
+
+/// 4 000 beads at random in a 0.1 m cube (some overlapping: listed pairs), displaced by shear
+/// bands: x moves by amplitude sin(2 pi y / 15 mm), plus a jitter of up to 0.1 mm a component.
+/// Every displacement stays below the far limit (World builds the list again before any bead
+/// reaches it).
+PairField pairField(std::uint64_t seed, double amplitude) {
+  PairField p;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> box(0.0, 0.1), unit(-1.0, 1.0), size(0.9, 1.0);
+  for (int i = 0; i < 4000; ++i) {
+    const Eigen::Vector3d x(box(rng), box(rng), box(rng));
+    const Eigen::Vector3d d =
+        Eigen::Vector3d(amplitude * std::sin(2.0 * M_PI * x.y() / 0.015), 0.0, 0.0) +
+        1e-4 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    p.f.atBuild.push_back(x);
+    p.f.now.push_back(x + d);
+    p.f.lost.push_back(0);
+    p.radius.push_back(size(rng) * kBeadRadius);
+  }
+  p.cell = 2.0 * kBeadRadius + 2.0 * kFar;
+  return p;
+}
+
+/// Pairs the list left out (r_i + r_j + skin or more apart at the build) that touch at `now`.
+long leftOutTouching(const PairField& p, const std::vector<Eigen::Vector3d>& now) {
+  long count = 0;
+  const Field& f = p.f;
+  for (std::size_t i = 0; i < now.size(); ++i)
+    for (std::size_t j = i + 1; j < now.size(); ++j) {
+      if (f.lost[i] || f.lost[j]) continue;
+      const double reach = p.radius[i] + p.radius[j];
+      if ((f.atBuild[i] - f.atBuild[j]).norm() < reach + kSkin) continue;  // listed
+      if ((now[i] - now[j]).norm() < reach) ++count;
+    }
+  return count;
+}
+
+// The verdict is brute force's, at every watch level: expired exactly when a pair the list left
+// out touches. The fields range from no such pair to many.
+TEST(DisplacementCells, PairTestExpiresExactlyWhenAPairTheListLeftOutTouches) {
+  int expired = 0, kept = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    PairField p = pairField(seed, 0.6e-3 * static_cast<double>(seed));
+    const long touching = leftOutTouching(p, p.f.now);
+    for (const double watch : {0.25, 0.75, 1.0}) {
+      DisplacementCells cells;
+      cells.build(p.f.atBuild, p.f.lost, p.radius, p.cell);
+      const DisplacementCells::Slack s =
+          cells.evaluatePairs(p.f.now, p.f.atBuild, p.f.lost, kSkin, watch * kSkin, kFar);
+      EXPECT_EQ(s.expired, touching > 0) << "seed " << seed << ", watch " << watch;
+      if (!s.expired) {
+        EXPECT_GT(s.pairs, 0.0);
+        EXPECT_GE(s.boxes, (1.0 - watch) * kSkin / (2.0 * std::sqrt(3.0)) * (1.0 - 1e-6));
+      }
+      // The measure alone gives the same verdict on the same positions.
+      EXPECT_EQ(cells.measureWatched(p.f.now, p.f.lost).expired, s.expired);
+    }
+    std::printf("seed %d: %ld pairs left out touch\n", static_cast<int>(seed), touching);
+    (touching > 0 ? expired : kept) += 1;
+  }
+  EXPECT_GT(expired, 0);
+  EXPECT_GT(kept, 0);
+}
+
+// What World relies on between evaluations: beads moved by less than the slack for the boxes
+// leave every pair that could touch among the watched ones, so a measure alone finds exactly the
+// left-out pairs that touch; moved by less than both slacks, none touches.
+TEST(DisplacementCells, PairTestSlacksHoldForMovesWithinThem) {
+  int fields = 0, touchedAfterMoves = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    PairField p = pairField(seed, 0.3e-3 * static_cast<double>(seed));
+    if (leftOutTouching(p, p.f.now) > 0) continue;  // expired already: no slack to test
+    ++fields;
+    DisplacementCells cells;
+    cells.build(p.f.atBuild, p.f.lost, p.radius, p.cell);
+    const DisplacementCells::Slack s =
+        cells.evaluatePairs(p.f.now, p.f.atBuild, p.f.lost, kSkin, 0.75 * kSkin, kFar);
+    ASSERT_FALSE(s.expired);
+    std::mt19937_64 rng(seed + 200);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    for (const double move : {std::min(s.boxes, s.pairs), s.boxes}) {
+      std::vector<Eigen::Vector3d> later = p.f.now;
+      for (std::size_t i = 0; i < later.size(); ++i) {
+        Eigen::Vector3d dir(unit(rng), unit(rng), unit(rng));
+        if (i % 3 == 0) dir = Eigen::Vector3d(1.0, 1.0, 1.0) * (i % 2 == 0 ? 1.0 : -1.0);
+        later[i] += 0.999 * move * dir.normalized();
+      }
+      const long touching = leftOutTouching(p, later);
+      const bool withinBoth = move == std::min(s.boxes, s.pairs);
+      if (withinBoth) {
+        EXPECT_EQ(touching, 0) << "seed " << seed;
+      }
+      EXPECT_EQ(cells.measureWatched(later, p.f.lost).expired, touching > 0) << "seed " << seed;
+      if (!withinBoth) touchedAfterMoves += touching > 0 ? 1 : 0;
+      std::printf("seed %d: slacks %.4f / %.4f mm, moves %.4f mm: %ld left-out pairs touch\n",
+                  static_cast<int>(seed), 1e3 * s.boxes, 1e3 * s.pairs, 1e3 * move, touching);
+    }
+  }
+  EXPECT_GE(fields, 3);
+  EXPECT_GT(touchedAfterMoves, 0);  // the larger moves do bring left-out pairs into contact
+}
+
 /// Pairs in contact (closer than r_i + r_j), by a sweep along x independent of the engine.
 long contactsBySweep(const ParticleStore& p) {
   std::vector<std::size_t> order(p.size());
@@ -165,24 +276,28 @@ struct ShearRun {
 /// A block of 8 x 24 x 8 beads (a cubic lattice 2 % wider than the beads, jittered) sheared
 /// along x at 15 /s (+-1.1 m/s at its faces) with random velocities of 0.1 m/s, no gravity, no
 /// walls; each step the engine's contact count against the sweep's.
-ShearRun shearedBlock(VerletCriterion criterion, bool skipBoundEvaluations = true) {
+ShearRun shearedBlock(VerletCriterion criterion, bool skipBoundEvaluations = true,
+                      double pairWatchInSkins = WorldSettings{}.pairWatchInSkins, int rows = 24,
+                      double shearRate = 15.0, double jiggle = 0.1, double spacingInRadii = 2.04) {
   MaterialSet ms = studyMeasuredSet();
   WorldSettings s;
   s.gravity.setZero();
   s.timeStep = 2.0e-5;
   s.verletCriterion = criterion;
   s.skipBoundEvaluations = skipBoundEvaluations;
+  s.pairWatchInSkins = pairWatchInSkins;
   World w(ms, s);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), size(0.95, 1.0);
-  const double spacing = 2.04 * kBeadRadius;
+  const double spacing = spacingInRadii * kBeadRadius;
+  const double middle = 0.5 * (rows - 1) * spacing;
   for (int i = 0; i < 8; ++i)
-    for (int j = 0; j < 24; ++j)
+    for (int j = 0; j < rows; ++j)
       for (int k = 0; k < 8; ++k) {
         const Eigen::Vector3d x = spacing * Eigen::Vector3d(i, j, k) +
                                   0.01 * kBeadRadius * Eigen::Vector3d(unit(rng), unit(rng), 0);
-        const Eigen::Vector3d v = Eigen::Vector3d(15.0 * (x.y() - 11.5 * spacing), 0.0, 0.0) +
-                                  0.1 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+        const Eigen::Vector3d v = Eigen::Vector3d(shearRate * (x.y() - middle), 0.0, 0.0) +
+                                  jiggle * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
         w.particles().add(x, size(rng) * kBeadRadius, ms.particle.density, v);
       }
   ShearRun run;
@@ -235,6 +350,77 @@ TEST(VerletCriterion, SkippedBoundEvaluationsChangeNoDecision) {
   EXPECT_GT(skipping.tests.skips, 0);
   EXPECT_EQ(skipping.tests.evaluations + skipping.tests.skips, every.tests.evaluations);
   EXPECT_LT(skipping.tests.evaluations, every.tests.evaluations);
+}
+
+/// A gas: 8 x 8 x 8 beads on a lattice of 2.6 radii (gaps of 1.9 mm, under the skin), at random
+/// velocities of up to 0.5 m/s a component, unsheared. Neighbours do not move together, and the
+/// far limit (4.5 mm, some 300 steps at the fastest beads) is far off.
+ShearRun beadGas(VerletCriterion criterion, double pairWatchInSkins) {
+  return shearedBlock(criterion, true, pairWatchInSkins, 8, 0.0, 0.5, 2.6);
+}
+
+// The pair test builds the list only once a pair it left out touches: no contact missed, and
+// fewer builds than the bound alone, which must assume the worst of each cell pair.
+TEST(VerletCriterion, PairTestMissesNoContactAndBuildsLessOften) {
+  const double watch = WorldSettings{}.pairWatchInSkins;
+  const ShearRun pairs = beadGas(VerletCriterion::RelativePairs, watch);
+  const ShearRun relative = beadGas(VerletCriterion::RelativeDisplacement, watch);
+  std::printf(
+      "bead gas: pair test %ld builds (%ld as a pair touched, %ld at the far limit), bound "
+      "alone %ld (%ld at the far limit); contacts %ld / %ld\n",
+      pairs.builds, pairs.tests.touchBuilds, pairs.tests.farBuilds, relative.builds,
+      relative.tests.farBuilds, pairs.contacts, relative.contacts);
+  EXPECT_EQ(pairs.mismatches, 0);
+  EXPECT_EQ(relative.mismatches, 0);
+  EXPECT_GT(pairs.contacts, 500);
+  EXPECT_GT(pairs.tests.touchBuilds, 0);
+  EXPECT_LT(pairs.builds, relative.builds);
+}
+
+// The step at which the pair test builds the list depends only on the beads: whatever its watch
+// level (and so its evaluations and measures in between), the same builds and the same bits.
+TEST(VerletCriterion, PairTestBuildsAtTheSameStepsWhateverItsWatchLevel) {
+  const ShearRun low = beadGas(VerletCriterion::RelativePairs, 0.25);
+  const ShearRun mid = beadGas(VerletCriterion::RelativePairs, 0.75);
+  const ShearRun top = beadGas(VerletCriterion::RelativePairs, 1.0);
+  std::printf(
+      "bead gas, pair test watching at 0.25 / 0.75 / 1 skin: %ld / %ld / %ld builds, %ld / %ld / "
+      "%ld evaluations, %ld / %ld / %ld measures alone, %ld / %ld / %ld bead pairs examined\n",
+      low.builds, mid.builds, top.builds, low.tests.evaluations, mid.tests.evaluations,
+      top.tests.evaluations, low.tests.pairMeasures, mid.tests.pairMeasures, top.tests.pairMeasures,
+      low.tests.pairsExamined, mid.tests.pairsExamined, top.tests.pairsExamined);
+  EXPECT_EQ(low.mismatches + mid.mismatches + top.mismatches, 0);
+  EXPECT_GT(mid.tests.touchBuilds, 0);
+  EXPECT_EQ(low.builds, mid.builds);
+  EXPECT_EQ(top.builds, mid.builds);
+  EXPECT_EQ(low.hash, mid.hash);
+  EXPECT_EQ(top.hash, mid.hash);
+  // The schedules did differ: more pairs watched at the lower level, more evaluations at the top.
+  EXPECT_GT(low.tests.pairsExamined, mid.tests.pairsExamined);
+  EXPECT_GT(top.tests.evaluations, low.tests.evaluations);
+}
+
+// A bead grown by hand (through World::particles()) into a bead the list left out: the pair
+// test assumed the build's radii, so the next step builds the list again.
+TEST(VerletCriterion, BeadGrownByHandIsSeenByThePairTest) {
+  MaterialSet ms = studyMeasuredSet();
+  WorldSettings s;
+  s.gravity.setZero();
+  s.timeStep = 2.0e-5;
+  s.verletCriterion = VerletCriterion::RelativePairs;
+  World w(ms, s);
+  const double r = kBeadRadius, gap = 3.5e-3;
+  for (int i = 0; i < 6; ++i)
+    w.particles().add(Eigen::Vector3d(i * (2.0 * r + gap), 0.0, 0.0), r, ms.particle.density);
+  w.step();
+  w.step();
+  ASSERT_EQ(w.diagnostics().listBuilds, 1);
+  ASSERT_EQ(w.neighbors().pairCount(), 0u);
+  w.particles().radius[2] += gap + 1e-4;  // no bead moved: only the radius reaches bead 3
+  w.step();
+  EXPECT_EQ(w.diagnostics().listBuilds, 2);
+  EXPECT_EQ(w.diagnostics().contactsPP, 2);  // beads 1 and 3
+  EXPECT_EQ(contactsBySweep(std::as_const(w).particles()), 2);
 }
 
 // A bead moved by hand between steps (through World::particles()) is not covered by the drifts
