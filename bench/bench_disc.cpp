@@ -4,7 +4,7 @@
 // integration, and the candidate pairs per bead.
 //
 // Every combination of the listed filling degrees, skins, broadphases, Verlet criteria and thread
-// counts is a variant with its own world. bp% and ms/build include the relative criterion's
+// counts is a variant with its own world. bp% and ms/build include the Verlet criterion's
 // checks between builds (WorldSettings::verletCriterion). The variants are timed in turns (--reps
 // rounds of
 // --measure/--reps simulated seconds each), so that on a shared, noisy machine they all see the
@@ -284,12 +284,13 @@ int main(int argc, char** argv) {
     const discsim::World::BoundTests& b = v.world->boundTests();
     const double evaluations = static_cast<double>(b.evaluations);
     std::printf(
-        "       relative criterion since the start: %ld bound evaluations, %ld measures of the "
+        "       Verlet criterion since the start: %ld bound evaluations, %ld measures of the "
         "watched pairs alone, %ld tests known without (%.1f evaluations a build); %ld bead "
-        "pairs examined, %ld measured\n",
+        "pairs examined, %ld measured; lists ended by a bead at the far limit %ld, by a pair "
+        "touching %ld\n",
         b.evaluations, b.pairMeasures, b.skips,
         evaluations / static_cast<double>(std::max(v.world->diagnostics().listBuilds, 1L)),
-        b.pairsExamined, b.pairsMeasured);
+        b.pairsExamined, b.pairsMeasured, b.farBuilds, b.touchBuilds);
   }
   return 0;
 }

@@ -18,7 +18,7 @@
 // physics putting more contacts on each bead.
 //
 // steps/bld and ms/bld: timed steps per neighbour-list build, and the wall time of a build (the
-// broadphase update, the list rebuild, the force blocks, and the relative criterion's checks of
+// broadphase update, the list rebuild, the force blocks, and the Verlet criterion's checks of
 // the steps since the last build), over the timed steps. prox/bld: bead
 // proxies put into and taken out of the sweep-and-prune tiles per build (ghosts coming and going
 // across the tiles' bands; 0 with one tile).
