@@ -201,7 +201,7 @@ DisplacementCells::Slack DisplacementCells::evaluatePairs(
     }
   }
   Slack slack = measureWatched(position, lost);
-  // (A NaN bound is no bound: slack 0, the boxes are evaluated again at the next test.)
+  // (A bound that is not a number goes to the watched side above: its pairs are measured.)
   const double calm = std::sqrt(calm2);
   slack.boxes = calm < skin ? (skin - calm) / (2.0 * std::sqrt(3.0)) * (1.0 - 1e-9) : 0.0;
   return slack;
@@ -218,15 +218,20 @@ bool DisplacementCells::radiiAre(const std::vector<double>& radius) const {
 
 DisplacementCells::Slack DisplacementCells::measureWatched(
     const std::vector<Eigen::Vector3d>& position, const std::vector<std::uint8_t>& lost) const {
+  Slack slack;
   double gap = std::numeric_limits<double>::infinity();
   for (const Watched& w : watched_) {
     if (lost[w.i] || lost[w.j]) continue;
-    gap = std::min(gap, (position[w.i] - position[w.j]).norm() - w.reach);
+    const double g = (position[w.i] - position[w.j]).norm() - w.reach;
+    // Touching at a gap of a picometre or less (or a distance that is not a number): the list
+    // is built again.
+    if (!(g > 1e-12)) {
+      slack.expired = true;
+      return slack;
+    }
+    gap = std::min(gap, g);
   }
-  Slack slack;
-  // Touching at a gap of a picometre or less, or not finite: the list is built again.
-  slack.expired = !(gap > 1e-12);
-  slack.pairs = slack.expired ? 0.0 : 0.5 * gap * (1.0 - 1e-9);
+  slack.pairs = 0.5 * gap * (1.0 - 1e-9);
   return slack;
 }
 

@@ -247,6 +247,15 @@ TEST(DisplacementCells, PairTestSlacksHoldForMovesWithinThem) {
   }
   EXPECT_GE(fields, 3);
   EXPECT_GT(touchedAfterMoves, 0);  // the larger moves do bring left-out pairs into contact
+  // A watched bead whose position is not a number ends the list.
+  PairField p = pairField(8, 2.4e-3);
+  DisplacementCells cells;
+  cells.build(p.f.atBuild, p.f.lost, p.radius, p.cell);
+  cells.evaluatePairs(p.f.now, p.f.atBuild, p.f.lost, kSkin, 0.75 * kSkin, kFar);
+  ASSERT_GT(cells.watchedPairs(), 0u);
+  std::vector<Eigen::Vector3d> broken = p.f.now;
+  for (auto& x : broken) x.y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(cells.measureWatched(broken, p.f.lost).expired);
 }
 
 /// Pairs in contact (closer than r_i + r_j), by a sweep along x independent of the engine.
