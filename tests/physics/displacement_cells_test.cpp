@@ -282,9 +282,10 @@ struct ShearRun {
   std::uint64_t hash = 0;
 };
 
-/// A block of 8 x 24 x 8 beads (a cubic lattice 2 % wider than the beads, jittered) sheared
-/// along x at 15 /s (+-1.1 m/s at its faces) with random velocities of 0.1 m/s, no gravity, no
-/// walls; each step the engine's contact count against the sweep's.
+/// By default a block of 8 x 24 x 8 beads (a cubic lattice 2 % wider than the beads, jittered)
+/// sheared along x at 15 /s (+-1.1 m/s at its faces) with random velocities of up to 0.1 m/s a
+/// component, no gravity, no walls (rows, shear rate, random speed and lattice spacing are the
+/// last arguments); each step the engine's contact count against the sweep's.
 ShearRun shearedBlock(VerletCriterion criterion, bool skipBoundEvaluations = true,
                       double pairWatchInSkins = WorldSettings{}.pairWatchInSkins, int rows = 24,
                       double shearRate = 15.0, double jiggle = 0.1, double spacingInRadii = 2.04) {
