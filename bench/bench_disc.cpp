@@ -200,10 +200,7 @@ int main(int argc, char** argv) {
                     : b.find("-pan") != std::string::npos ? discsim::BroadphaseFrame::Pan
                                                           : discsim::BroadphaseFrame::Auto;
                 v.c.world.threads = t;
-                v.c.world.verletCriterion =
-                    verlet == "half-skin" ? discsim::VerletCriterion::HalfSkin
-                    : verlet == "pairs"   ? discsim::VerletCriterion::RelativePairs
-                                          : discsim::VerletCriterion::RelativeDisplacement;
+                v.c.world.verletCriterion = discsim::bench::verletCriterionNamed(verlet);
                 v.c.world.broadphaseTiles = tiles;
                 v.c.world.broadphaseGroup = group;
                 v.c.world.keepBuildArraysBelow = static_cast<std::size_t>(keepArraysBelow);

@@ -406,10 +406,7 @@ int main(int argc, char** argv) {
                         : frame == "pan" ? discsim::BroadphaseFrame::Pan
                                          : discsim::BroadphaseFrame::Auto,
                         tiles, group, static_cast<std::size_t>(keepArraysBelow), skin,
-                        verlet == "half-skin" ? discsim::VerletCriterion::HalfSkin
-                        : verlet == "pairs"   ? discsim::VerletCriterion::RelativePairs
-                                              : discsim::VerletCriterion::RelativeDisplacement,
-                        reorderEvery, stateDir);
+                        discsim::bench::verletCriterionNamed(verlet), reorderEvery, stateDir);
           } catch (const std::exception& e) {
             // A saved state that cannot be read or written (--state-dir) is bad input.
             std::fprintf(stderr, "bench_scaling: %ld beads: %s\n", target, e.what());

@@ -10,10 +10,20 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdio>
+#include <string>
 #include <thread>
 #include <vector>
 
+#include "physics/world.h"
+
 namespace discsim::bench {
+
+/// The Verlet criterion of a --verlet value: pairs, relative or half-skin (checked by the CLI).
+inline VerletCriterion verletCriterionNamed(const std::string& name) {
+  return name == "half-skin" ? VerletCriterion::HalfSkin
+         : name == "pairs"   ? VerletCriterion::RelativePairs
+                             : VerletCriterion::RelativeDisplacement;
+}
 
 /// The median of v (the mean of the two middle values for an even count); v must not be empty.
 inline double median(std::vector<double> v) {

@@ -18,6 +18,17 @@ constexpr double kReach = 1e4;
 constexpr int kKeyBits = 21;
 constexpr std::int64_t kKeyOffset = std::int64_t{1} << (kKeyBits - 1);
 
+/// The bound on |D_i - D_j| for beads of two cells, squared, from their boxes of displacement
+/// (lo xyz, hi xyz each) (unit: m^2).
+double boxGap2(const double* ba, const double* bb) {
+  double s2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double g = std::max(ba[3 + k] - bb[k], bb[3 + k] - ba[k]);
+    s2 += g * g;
+  }
+  return s2;
+}
+
 std::uint64_t packKey(std::int64_t x, std::int64_t y, std::int64_t z) {
   const auto part = [](std::int64_t v) { return static_cast<std::uint64_t>(v + kKeyOffset); };
   return (part(x) << (2 * kKeyBits)) | (part(y) << kKeyBits) | part(z);
@@ -145,11 +156,7 @@ double DisplacementCells::closingBound2(const std::vector<Eigen::Vector3d>& posi
     for (std::uint32_t e = neighborStart_[a]; e < neighborStart_[a + 1]; ++e) {
       const double* bb = &box_[6 * static_cast<std::size_t>(neighbor_[e])];
       if (!(bb[0] <= bb[3])) continue;
-      double s2 = 0.0;
-      for (int k = 0; k < 3; ++k) {
-        const double g = std::max(ba[3 + k] - bb[k], bb[3 + k] - ba[k]);
-        s2 += g * g;
-      }
+      const double s2 = boxGap2(ba, bb);
       worst = std::max(worst, s2);
     }
   }
@@ -172,11 +179,7 @@ DisplacementCells::Slack DisplacementCells::evaluatePairs(
       const std::uint32_t bc = neighbor_[e];
       const double* bb = &box_[6 * static_cast<std::size_t>(bc)];
       if (!(bb[0] <= bb[3])) continue;
-      double s2 = 0.0;
-      for (int k = 0; k < 3; ++k) {
-        const double g = std::max(ba[3 + k] - bb[k], bb[3 + k] - ba[k]);
-        s2 += g * g;
-      }
+      const double s2 = boxGap2(ba, bb);
       if (s2 < watch2) {
         calm2 = std::max(calm2, s2);
         continue;
