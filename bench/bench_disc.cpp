@@ -41,6 +41,7 @@ using discsim::bench::printCoreProbe;
 
 struct Variant {
   double fd = 0.0, skin = 0.0;
+  double near = 0.0;       ///< WorldSettings::nearSkinInSkins (unit: skins)
   std::string broadphase;  ///< sap, dbvt (frame auto), with -lab or -pan: that frame
   std::string verlet;      ///< pairs, relative, half-skin (WorldSettings::verletCriterion)
   int threads = 1;
@@ -49,6 +50,7 @@ struct Variant {
   std::vector<double> rate, wall, cpu, bp, fo, in, guard;  // per round
   std::unique_ptr<discsim::HealthCheck> health;
   long steps = 0, builds = 0;
+  long scanned = 0;  ///< candidates the pair loop's first pass read in the timed steps
 };
 
 /// CPU time of the whole process, all threads (unit: s). On a loaded machine it leaves out the
@@ -162,6 +164,15 @@ int main(int argc, char** argv) {
                  "L in their last bits, never on the thread count)")
       ->check(CLI::Range(0, 7))
       ->capture_default_str();
+  std::vector<double> nearSkins{discsim::WorldSettings{}.nearSkinInSkins};
+  app.add_option("--near-skin", nearSkins,
+                 "the pair loop's near list: between its builds, read only the candidates closer "
+                 "than r_i + r_j + this many skins at its build, in [0, 1) (list; 0 = every "
+                 "candidate at every step; the results are the same); the near column shows it, "
+                 "scan/bd the candidates read per bead and step")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 0.999))
+      ->capture_default_str();
   if (const auto code = discsim::parseCommandLine(app, argc, argv)) return *code;
   cpu_set_t allowed;  // the CPUs this process may use, restored after each pinned round
   if (pthread_getaffinity_np(pthread_self(), sizeof allowed, &allowed) != 0) return 1;
@@ -177,44 +188,47 @@ int main(int argc, char** argv) {
         for (const std::string& verlet : verlets)
           for (int tiles : tileCounts)
             for (int group : groupSizes)
-              for (int t : threadCounts) {
-                Variant v;
-                v.fd = fd;
-                v.skin = skin;
-                v.broadphase = b;
-                v.verlet = verlet;
-                v.threads = t;
-                discsim::CaseConfig config;
-                config.set("run.fill_degree_percent", discsim::CaseValue(fd));
-                config.set("run.inclination_deg", discsim::CaseValue(ai));
-                config.set("run.speed_rpm", discsim::CaseValue(rs));
-                config.set("run.time_step_s", discsim::CaseValue(dt));
-                config.set("run.rolling_model", discsim::CaseValue(rolling));
-                v.c = config.toDiscCase();
-                v.c.world.skin = skin;
-                v.c.world.broadphase = b.rfind("sap", 0) == 0
-                                           ? discsim::BroadphaseKind::SweepAndPrune
-                                           : discsim::BroadphaseKind::DynamicTree;
-                v.c.world.broadphaseFrame =
-                    b.find("-lab") != std::string::npos   ? discsim::BroadphaseFrame::Lab
-                    : b.find("-pan") != std::string::npos ? discsim::BroadphaseFrame::Pan
-                                                          : discsim::BroadphaseFrame::Auto;
-                v.c.world.threads = t;
-                v.c.world.verletCriterion = discsim::bench::verletCriterionNamed(verlet);
-                v.c.world.broadphaseTiles = tiles;
-                v.c.world.broadphaseGroup = group;
-                v.c.world.keepBuildArraysBelow = static_cast<std::size_t>(keepArraysBelow);
-                v.c.world.forceBlockLevels = blockLevels;
-                std::fprintf(stderr,
-                             "preparing FD %.2f %% skin %.2f mm %s tiles %d, %d thread(s)...\n", fd,
-                             skin * 1e3, b.c_str(), tiles, t);
-                v.world = discsim::makeDiscWorld(v.c);
-                discsim::settleBed(*v.world, v.c);
-                v.world->disc()->setAngularSpeed(v.c.spinSpeed);
-                v.world->advance(warmup);
-                v.health = std::make_unique<discsim::HealthCheck>(*v.world, v.c.spinSpeed);
-                variants.push_back(std::move(v));
-              }
+              for (int t : threadCounts)
+                for (double near : nearSkins) {
+                  Variant v;
+                  v.near = near;
+                  v.fd = fd;
+                  v.skin = skin;
+                  v.broadphase = b;
+                  v.verlet = verlet;
+                  v.threads = t;
+                  discsim::CaseConfig config;
+                  config.set("run.fill_degree_percent", discsim::CaseValue(fd));
+                  config.set("run.inclination_deg", discsim::CaseValue(ai));
+                  config.set("run.speed_rpm", discsim::CaseValue(rs));
+                  config.set("run.time_step_s", discsim::CaseValue(dt));
+                  config.set("run.rolling_model", discsim::CaseValue(rolling));
+                  v.c = config.toDiscCase();
+                  v.c.world.skin = skin;
+                  v.c.world.broadphase = b.rfind("sap", 0) == 0
+                                             ? discsim::BroadphaseKind::SweepAndPrune
+                                             : discsim::BroadphaseKind::DynamicTree;
+                  v.c.world.broadphaseFrame =
+                      b.find("-lab") != std::string::npos   ? discsim::BroadphaseFrame::Lab
+                      : b.find("-pan") != std::string::npos ? discsim::BroadphaseFrame::Pan
+                                                            : discsim::BroadphaseFrame::Auto;
+                  v.c.world.threads = t;
+                  v.c.world.verletCriterion = discsim::bench::verletCriterionNamed(verlet);
+                  v.c.world.broadphaseTiles = tiles;
+                  v.c.world.broadphaseGroup = group;
+                  v.c.world.keepBuildArraysBelow = static_cast<std::size_t>(keepArraysBelow);
+                  v.c.world.forceBlockLevels = blockLevels;
+                  v.c.world.nearSkinInSkins = v.near;
+                  std::fprintf(stderr,
+                               "preparing FD %.2f %% skin %.2f mm %s tiles %d, %d thread(s)...\n",
+                               fd, skin * 1e3, b.c_str(), tiles, t);
+                  v.world = discsim::makeDiscWorld(v.c);
+                  discsim::settleBed(*v.world, v.c);
+                  v.world->disc()->setAngularSpeed(v.c.spinSpeed);
+                  v.world->advance(warmup);
+                  v.health = std::make_unique<discsim::HealthCheck>(*v.world, v.c.spinSpeed);
+                  variants.push_back(std::move(v));
+                }
 
   if (probeCores) printCoreProbe("before");
   const long stepsPerRound = std::max(1L, std::lround(measure / dt / reps));
@@ -223,6 +237,7 @@ int main(int argc, char** argv) {
       const bool pinned = v.threads == 1 && cpu >= 0;
       if (pinned && !pinThisThread(cpu)) return 1;
       const discsim::StepDiagnostics before = v.world->diagnostics();
+      const long scannedBefore = v.world->boundTests().nearScanned;
       const auto t0 = std::chrono::steady_clock::now();
       const double cpu0 = processCpuSeconds();
       double guard = 0.0;
@@ -241,13 +256,15 @@ int main(int argc, char** argv) {
       v.in.push_back(d.integrationSeconds - before.integrationSeconds);
       v.steps += stepsPerRound;
       v.builds += d.listBuilds - before.listBuilds;
+      v.scanned += v.world->boundTests().nearScanned - scannedBefore;
     }
 
   if (probeCores) printCoreProbe("after");
-  std::printf("%6s %6s %7s %14s %1s %3s %10s %8s %9s %9s %8s %6s %6s %6s %9s %9s %10s %8s %18s\n",
-              "FD%", "beads", "skin_mm", "bp", "v", "thr", "Mpsteps/s", "min-max", "us/step",
-              "cpu-us/st", "guard-us", "bp%", "force%", "integ%", "steps/bld", "ms/build",
-              "pairs/bead", "cache/bd", "state hash");
+  std::printf(
+      "%6s %6s %7s %14s %1s %3s %4s %10s %8s %9s %9s %8s %6s %6s %6s %9s %9s %10s %8s %7s %18s\n",
+      "FD%", "beads", "skin_mm", "bp", "v", "thr", "near", "Mpsteps/s", "min-max", "us/step",
+      "cpu-us/st", "guard-us", "bp%", "force%", "integ%", "steps/bld", "ms/build", "pairs/bead",
+      "cache/bd", "scan/bd", "state hash");
   for (const Variant& v : variants) {
     const discsim::StepDiagnostics& d = v.world->diagnostics();
     const double n = static_cast<double>(v.world->particles().size());
@@ -256,11 +273,12 @@ int main(int argc, char** argv) {
     const double staged = bp + fo + in;
     const double buildsPerRound = static_cast<double>(v.builds) / reps;
     std::printf(
-        "%6.2f %6.0f %7.3f %14s %1s %3d %10.2f %4.1f-%-4.1f %8.1f %9.1f %8.2f %6.1f %6.1f %6.1f "
+        "%6.2f %6.0f %7.3f %14s %1s %3d %4.2f %10.2f %4.1f-%-4.1f %8.1f %9.1f %8.2f %6.1f %6.1f "
+        "%6.1f "
         "%9.1f "
         "%9.3f "
         "%10.2f "
-        "%8.2f %18llx\n",
+        "%8.2f %7.2f %18llx\n",
         v.fd, n, v.skin * 1e3,
         (v.broadphase + ":" + std::to_string(v.world->broadphaseTiles()) + "x" +
          std::to_string(v.c.world.broadphaseGroup) + "@" +
@@ -270,14 +288,16 @@ int main(int argc, char** argv) {
         v.verlet == "half-skin" ? "h"
         : v.verlet == "pairs"   ? "p"
                                 : "r",
-        v.threads, 1e-6 * rate, 1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
+        v.threads, v.near, 1e-6 * rate, 1e-6 * *std::min_element(v.rate.begin(), v.rate.end()),
         1e-6 * *std::max_element(v.rate.begin(), v.rate.end()), 1e6 * n / rate,
         1e6 * median(v.cpu) / static_cast<double>(stepsPerRound),
         1e6 * median(v.guard) / static_cast<double>(stepsPerRound), 100 * bp / staged,
         100 * fo / staged, 100 * in / staged,
         v.builds > 0 ? static_cast<double>(v.steps) / static_cast<double>(v.builds) : 0.0,
         buildsPerRound > 0 ? 1e3 * bp / buildsPerRound : 0.0, d.candidatePairsPerBead,
-        d.cachePairsPerBead, static_cast<unsigned long long>(stateHash(v.world->particles())));
+        d.cachePairsPerBead,
+        static_cast<double>(v.scanned) / (n * static_cast<double>(std::max(v.steps, 1L))),
+        static_cast<unsigned long long>(stateHash(v.world->particles())));
     const discsim::World::BoundTests& b = v.world->boundTests();
     const double evaluations = static_cast<double>(b.evaluations);
     std::printf(

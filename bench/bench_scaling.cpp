@@ -122,12 +122,16 @@ struct Result {
   // The broadphase frame at the end (BroadphaseFrameChoice): pan (1) or lab (0), the changes of
   // frame in the timed steps, and the pan frame's motion / the lab's at the last build.
   double panFrame, frameSwitches, motionRatio;
+  // Candidates the pair loop's first pass read per bead and step (all of the list's at the near
+  // list's builds, its near ones between: WorldSettings::nearSkinInSkins).
+  double scannedPerBead;
 };
 
 Result measure(long target, int threads, double settle, double warmup, double seconds,
                discsim::BroadphaseKind broadphase, bool froude, discsim::BroadphaseFrame frame,
                int tiles, int group, std::size_t keepArraysBelow, double skin,
-               discsim::VerletCriterion verlet, int reorderEvery, const std::string& stateDir) {
+               discsim::VerletCriterion verlet, int reorderEvery, double nearSkin,
+               const std::string& stateDir) {
   const double scale = std::cbrt(static_cast<double>(target) / 4306.0);
   const double rpm = froude ? 10.0 / std::sqrt(scale) : 10.0;
   discsim::CaseConfig config;
@@ -146,6 +150,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   c.world.keepBuildArraysBelow = keepArraysBelow;
   c.world.skin = skin;
   c.world.verletCriterion = verlet;
+  c.world.nearSkinInSkins = nearSkin;
   if (reorderEvery >= 0) c.world.reorderInterval = reorderEvery;
   const long before = currentRssKiB();
   const double heapBefore = heapInUseBytes();
@@ -202,6 +207,7 @@ Result measure(long target, int threads, double settle, double warmup, double se
   const discsim::StepDiagnostics d0 = world->diagnostics();
   const discsim::BroadphaseStats b0 = world->broadphaseStats();
   const long switches0 = world->broadphaseFrame().switches;
+  const long scanned0 = world->boundTests().nearScanned;
   const long steps = std::max(1L, std::lround(seconds / c.world.timeStep));
   const long wholePeak = maxRssKiB();  // kept: the reset below also lowers getrusage's figure
   const bool highWaterReset = resetHighWater();
@@ -247,7 +253,9 @@ Result measure(long target, int threads, double settle, double warmup, double se
           static_cast<double>(world->broadphaseFrame().switches - switches0),
           world->broadphaseFrame().labMotion > 0.0
               ? world->broadphaseFrame().panMotion / world->broadphaseFrame().labMotion
-              : 0.0};
+              : 0.0,
+          static_cast<double>(world->boundTests().nearScanned - scanned0) /
+              (n * static_cast<double>(steps))};
 }
 
 }  // namespace
@@ -331,6 +339,14 @@ int main(int argc, char** argv) {
   app.add_option("--skin", skin, "Verlet skin, m")
       ->check(CLI::Range(1e-5, 1e-2))
       ->capture_default_str();
+  double nearSkin = discsim::WorldSettings{}.nearSkinInSkins;
+  app.add_option("--near-skin", nearSkin,
+                 "the pair loop's near list: between its builds, read only the candidates closer "
+                 "than r_i + r_j + this many skins at its build, in [0, 1) (0 = every candidate "
+                 "at every step; the results are the same); the scan/bead column counts those "
+                 "read")
+      ->check(CLI::Range(0.0, 0.999))
+      ->capture_default_str();
   int reorderEvery = -1;
   app.add_option("--reorder-every", reorderEvery,
                  "re-sort the bead arrays in space every this many list builds (0 = never; "
@@ -367,10 +383,10 @@ int main(int argc, char** argv) {
   if (probeCores) discsim::bench::printCoreProbe("before");
   std::printf(
       "%3s %8s %7s %6s %8s %11s %9s %10s %8s %8s %10s %10s %8s %9s %10s %10s %14s %10s %7s %7s %5s "
-      "%3s %7s\n",
+      "%3s %7s %9s\n",
       "thr", "beads", "D_m", "rpm", "step1_s", "Mpsteps/s", "us/step", "pairs/bead", "pp/bead",
       "pw/bead", "ns/contact", "steps/bld", "ms/bld", "prox/bld", "B/bead", "peakB/bead",
-      "stepPeakB/bead", "heapB/bead", "force%", "build%", "frame", "sw", "pan/lab");
+      "stepPeakB/bead", "heapB/bead", "force%", "build%", "frame", "sw", "pan/lab", "scan/bead");
   std::fflush(stdout);
   // rates[t][s][round] and perContact[t][s][round] at thread count t
   const std::size_t counts = threadCounts.size();
@@ -406,7 +422,8 @@ int main(int argc, char** argv) {
                         : frame == "pan" ? discsim::BroadphaseFrame::Pan
                                          : discsim::BroadphaseFrame::Auto,
                         tiles, group, static_cast<std::size_t>(keepArraysBelow), skin,
-                        discsim::bench::verletCriterionNamed(verlet), reorderEvery, stateDir);
+                        discsim::bench::verletCriterionNamed(verlet), reorderEvery, nearSkin,
+                        stateDir);
           } catch (const std::exception& e) {
             // A saved state that cannot be read or written (--state-dir) is bad input.
             std::fprintf(stderr, "bench_scaling: %ld beads: %s\n", target, e.what());
@@ -436,12 +453,12 @@ int main(int argc, char** argv) {
                         r.nsPerContact > 0.0 ? 100.0 * referenceContact / r.nsPerContact : 0.0);
         std::printf(
             "%3d %8.0f %7.3f %6.2f %8.2f %11.2f %9.1f %10.2f %8.3f %8.3f %10.1f %10.1f %8.1f %9.1f "
-            "%10.0f %10.0f %14.0f %10.0f %7.1f %7.1f %5s %3.0f %7.2f%s\n",
+            "%10.0f %10.0f %14.0f %10.0f %7.1f %7.1f %5s %3.0f %7.2f %9.2f%s\n",
             threads, r.beads, r.diameter, r.rpm, r.firstStep, 1e-6 * r.rate, r.usPerStep,
             r.pairsPerBead, r.ppPerBead, r.pwPerBead, r.nsPerContact, r.stepsPerBuild, r.msPerBuild,
             r.proxiesPerBuild, r.residentPerBead, r.peakPerBead, r.stepPeakPerBead, r.heapPerBead,
             r.forceShare, r.buildShare, r.panFrame > 0.0 ? "pan" : "lab", r.frameSwitches,
-            r.motionRatio, share);
+            r.motionRatio, r.scannedPerBead, share);
         std::fflush(stdout);
         rates[t][s].push_back(1e-6 * r.rate);
         perContact[t][s].push_back(r.nsPerContact);

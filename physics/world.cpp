@@ -41,6 +41,8 @@ World::World(const MaterialSet& materials, const WorldSettings& settings)
   if (settings_.reorderInterval < 0) throw std::invalid_argument("reorder interval must be >= 0");
   if (!(settings_.pairWatchInSkins > 0.0 && settings_.pairWatchInSkins <= 1.0))
     throw std::invalid_argument("pair watch level must be in (0, 1] skins");
+  if (!(settings_.nearSkinInSkins >= 0.0 && settings_.nearSkinInSkins < 1.0))
+    throw std::invalid_argument("near skin must be in [0, 1) skins");
   broadphase_->setTiles(settings_.broadphaseTiles);
   broadphase_->setGroupSize(settings_.broadphaseGroup);
   broadphase_->setParallelFor(pool_->size(),
@@ -656,6 +658,7 @@ void World::updateNeighbors() {
   driftSinceBound_ = driftSincePairs_ = 0.0;
   pairSlack_ = {};  // the pair test evaluates at its first test (past half the skin)
   touchedByHand_ = false;
+  nearStale_ = true;  // the pair loop builds it afresh from the new list
   neighborsStale_ = false;
   ++diag_.listBuilds;
   const double beads = static_cast<double>(std::max<std::size_t>(active, 1));
@@ -939,6 +942,7 @@ void World::endFirstHalf() {
   const double drift = settings_.timeStep * std::sqrt(maxV2) * (1.0 + 1e-12) + 1e-15;
   driftSinceBound_ += drift;
   driftSincePairs_ += drift;
+  driftSinceNear_ += drift;
 }
 
 void World::prepareSecondHalf() {
@@ -1066,6 +1070,7 @@ void World::ForceTally::merge(const ForceTally& t) {
   maxForcePW = std::max(maxForcePW, t.maxForcePW);
   maxOverlapRatio = std::max(maxOverlapRatio, t.maxOverlapRatio);
   elasticEnergy += t.elasticEnergy;
+  scanned += t.scanned;
 }
 
 template <rolling::Model kRolling>
@@ -1248,6 +1253,19 @@ void World::computeForces() {
     uniformBeadsStale_ = false;
   }
   const bool uniform = uniformBeads_;
+  // The near list (WorldSettings::nearSkinInSkins): built at this step's first pass when it is
+  // new or when two beads may have closed in by its skin since its build (a rounding allowance:
+  // built a hair early, never late).
+  const double nearSkin = settings_.nearSkinInSkins * settings_.skin;
+  const bool nearBuild =
+      nearSkin > 0.0 && (nearStale_ || !(2.0 * driftSinceNear_ < nearSkin * (1.0 - 1e-6)));
+  if (nearBuild) {
+    nearOffset_.resize(neighbors_.partner.size());
+    nearRowEnd_.resize(p.size());
+    nearStale_ = false;
+    driftSinceNear_ = 0.0;
+    ++boundCounts_.nearBuilds;
+  }
   forEachBlock([&](int block, int thread) {
     ForceTally tally;
     PairBatch& b = scratch_[static_cast<std::size_t>(thread)]->batch;
@@ -1353,32 +1371,79 @@ void World::computeForces() {
         int* __restrict outPair = touchPair.data();
         int* __restrict outRow = touchRow.data();
         std::size_t touching = 0;
-        for (std::size_t i = rowBegin; i < rowEnd; ++i) {
-          const int rowStop = neighbors_.rowStart[i + 1];
-          const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-          const double ri = radius[i];
-          for (int k = neighbors_.rowStart[i]; k < rowStop; ++k) {
-            if (k + kPassOneAhead < pairEnd) {
-              const std::size_t ahead = static_cast<std::size_t>(partner[k + kPassOneAhead]);
-              __builtin_prefetch(x + 3 * ahead);
-              if constexpr (!kUniform) __builtin_prefetch(radius + ahead);
-            }
-            const std::size_t j = static_cast<std::size_t>(partner[k]);
-            const double sumRadii = ri + (kUniform ? ri : radius[j]);
-            const double ddx = xi - x[3 * j], ddy = yi - x[3 * j + 1], ddz = zi - x[3 * j + 2];
-            // The same sum as Eigen's squaredNorm: (x^2 + y^2) + z^2. (A NaN distance passes as
-            // touching here; pass 2 drops it. Written as !(d2 < cut2) this loop ran 35 % slower.)
-            const bool apart = ddx * ddx + ddy * ddy + ddz * ddz >= sumRadii * sumRadii;
-            outPair[touching] = k;
-            outRow[touching] = static_cast<int>(i);
-            touching += apart ? 0 : 1;
-            // Branch only on a contact that ended (rare), not on `apart` (a coin toss): the
-            // flag is read whatever the answer, and the two are combined without a branch.
-            if ((static_cast<unsigned>(apart) & touchingFlag[k]) != 0) {  // a contact ended
-              neighbors_.history.reset(static_cast<std::size_t>(k));
-              touchingFlag[k] = 0;
+        // One candidate k of row i (bead i at xi, yi, zi, radius ri): to the touch list, and
+        // whether it is apart and its partner's squared distance and radii sum.
+        auto candidate = [&](std::size_t i, int k, double xi, double yi, double zi, double ri,
+                             double& d2, double& sumRadii) {
+          const std::size_t j = static_cast<std::size_t>(partner[k]);
+          sumRadii = ri + (kUniform ? ri : radius[j]);
+          const double ddx = xi - x[3 * j], ddy = yi - x[3 * j + 1], ddz = zi - x[3 * j + 2];
+          // The same sum as Eigen's squaredNorm: (x^2 + y^2) + z^2. (A NaN distance passes as
+          // touching here; pass 2 drops it. Written as !(d2 < cut2) this loop ran 35 % slower.)
+          d2 = ddx * ddx + ddy * ddy + ddz * ddz;
+          const bool apart = d2 >= sumRadii * sumRadii;
+          outPair[touching] = k;
+          outRow[touching] = static_cast<int>(i);
+          touching += apart ? 0 : 1;
+          // Branch only on a contact that ended (rare), not on `apart` (a coin toss): the
+          // flag is read whatever the answer, and the two are combined without a branch.
+          if ((static_cast<unsigned>(apart) & touchingFlag[k]) != 0) {  // a contact ended
+            neighbors_.history.reset(static_cast<std::size_t>(k));
+            touchingFlag[k] = 0;
+          }
+        };
+        // The near list is kept for chunks whose pair offsets fit its 16 bits.
+        const bool chunkNear = nearSkin > 0.0 && pairEnd - pairBegin <= 65535;
+        if (chunkNear && !nearBuild) {
+          // Only the near candidates: the others were farther than r_i + r_j + the near skin
+          // apart at the near list's build, and no two beads have closed in by it since.
+          const std::uint16_t* __restrict nearOff = nearOffset_.data();
+          const std::uint32_t* __restrict nearEnd = nearRowEnd_.data();
+          const std::size_t base = static_cast<std::size_t>(pairBegin);
+          const std::size_t chunkEnd = nearEnd[rowEnd - 1];
+          std::size_t c = base;
+          for (std::size_t i = rowBegin; i < rowEnd; ++i) {
+            const std::size_t rowStop = nearEnd[i];
+            const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+            const double ri = radius[i];
+            for (; c < rowStop; ++c) {
+              if (c + kPassOneAhead < chunkEnd) {
+                const std::size_t ahead =
+                    static_cast<std::size_t>(partner[base + nearOff[c + kPassOneAhead]]);
+                __builtin_prefetch(x + 3 * ahead);
+                if constexpr (!kUniform) __builtin_prefetch(radius + ahead);
+              }
+              double d2, sumRadii;
+              candidate(i, static_cast<int>(base + nearOff[c]), xi, yi, zi, ri, d2, sumRadii);
             }
           }
+          tally.scanned += static_cast<long>(chunkEnd - base);
+        } else {
+          // Every candidate; at the near list's build, the near ones listed too.
+          std::uint16_t* __restrict nearOff = chunkNear ? nearOffset_.data() : nullptr;
+          std::uint32_t* __restrict nearEnd = chunkNear ? nearRowEnd_.data() : nullptr;
+          std::size_t nearCount = static_cast<std::size_t>(pairBegin);
+          for (std::size_t i = rowBegin; i < rowEnd; ++i) {
+            const int rowStop = neighbors_.rowStart[i + 1];
+            const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+            const double ri = radius[i];
+            for (int k = neighbors_.rowStart[i]; k < rowStop; ++k) {
+              if (k + kPassOneAhead < pairEnd) {
+                const std::size_t ahead = static_cast<std::size_t>(partner[k + kPassOneAhead]);
+                __builtin_prefetch(x + 3 * ahead);
+                if constexpr (!kUniform) __builtin_prefetch(radius + ahead);
+              }
+              double d2, sumRadii;
+              candidate(i, k, xi, yi, zi, ri, d2, sumRadii);
+              if (nearOff) {  // near unless surely apart by the near skin (a NaN is near)
+                const double cut = sumRadii + nearSkin;
+                nearOff[nearCount] = static_cast<std::uint16_t>(k - pairBegin);
+                nearCount += d2 >= cut * cut ? 0 : 1;
+              }
+            }
+            if (nearEnd) nearEnd[i] = static_cast<std::uint32_t>(nearCount);
+          }
+          tally.scanned += pairEnd - pairBegin;
         }
         // Pass 2: the touching pairs (two fixed beads never interact) into batches. The partner's
         // state and the pair's spring kPassTwoAhead pairs ahead are prefetched: in a large bed
@@ -1544,6 +1609,7 @@ void World::computeForces() {
   // the elastic energy, a test diagnostic, may differ in its last bits between thread counts).
   ForceTally total;
   for (const ForceTally& t : tallies_) total.merge(t);
+  boundCounts_.nearScanned += total.scanned;
   diag_.contactsPP = total.contactsPP;
   diag_.contactsPW = total.contactsPW;
   diag_.maxForcePP = std::sqrt(total.maxForcePP2);

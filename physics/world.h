@@ -80,6 +80,14 @@ struct WorldSettings {
   /// many skins, in (0, 1]: lower watches more pairs, higher evaluates the cells more often. The
   /// list is built again at the same steps whatever it is (the results do not depend on it).
   double pairWatchInSkins = 0.75;
+  /// The near list: the pair loop's first pass (which candidates touch) reads, between its own
+  /// builds, only the candidates of the Verlet list that were closer than r_i + r_j + this many
+  /// skins when it last read them all, in [0, 1); 0 reads them all at every step. It reads them
+  /// all again once twice the drift since (World::driftSinceNear_: the sum over the steps of the
+  /// farthest any bead moved in each) reaches that gap, so the candidates it passes over cannot
+  /// touch: the same contacts in the same order, the same results, for fewer loads of partners
+  /// (most candidates of the list are apart by more than a small share of the skin).
+  double nearSkinInSkins = 0.25;
   rolling::Model rollingModel = rolling::Model::Edem;
   double broadphaseScale = 100.0;  ///< Bullet units per metre
   BroadphaseKind broadphase = BroadphaseKind::SweepAndPrune;
@@ -205,6 +213,8 @@ class World {
     long pairsMeasured = 0;  ///< watched pairs measured, summed over evaluations and measures
     long farBuilds = 0;      ///< lists given up because a bead reached the far limit
     long touchBuilds = 0;    ///< and because a pair the pair test watched touched
+    long nearBuilds = 0;     ///< steps whose first pass read every candidate (the near list's)
+    long nearScanned = 0;    ///< candidates the first pass read, summed over the steps
   };
   const BoundTests& boundTests() const { return boundCounts_; }
   const NeighborList& neighbors() const { return neighbors_; }
@@ -239,6 +249,7 @@ class World {
     long maxForcePPPair = -1;  ///< ties go to the lowest pair index, whichever thread saw it
     Eigen::Vector3d maxForcePPPoint = Eigen::Vector3d::Zero();
     double maxForcePW = 0.0, maxOverlapRatio = 0.0, elasticEnergy = 0.0;
+    long scanned = 0;  ///< candidates the pair loop's first pass read
     /// Adds t's counts and keeps the larger maxima (ties to the lower pair index).
     void merge(const ForceTally& t);
   };
@@ -382,7 +393,19 @@ class World {
     boundAtEvaluation_ = std::numeric_limits<double>::infinity();
     pairSlack_ = {};
     touchedByHand_ = true;
+    nearStale_ = true;
   }
+  /// The near list (WorldSettings::nearSkinInSkins), built by the pair loop's first pass: each
+  /// chunk's near candidates (closer than r_i + r_j + the near skin at its build), as offsets
+  /// from the chunk's first pair, compacted from that pair's slot on (a chunk's near candidates
+  /// are no more than its pairs); nearRowEnd_[i] ends row i's. A chunk of more than 65 535 pairs
+  /// reads them all at every step.
+  std::vector<std::uint16_t> nearOffset_;  ///< (pairs of the list)
+  std::vector<std::uint32_t> nearRowEnd_;  ///< (N)
+  /// The sum over the drifts since the near list's build of the farthest any bead moved in each
+  /// (unit: m).
+  double driftSinceNear_ = 0.0;
+  bool nearStale_ = true;  ///< the near list must be built at the next step's forces
   /// The pair test (VerletCriterion::RelativePairs) past the far limit's check.
   bool pairTestExpired();
   /// The list is built again before this step's forces (WorldSettings::verletCriterion).

@@ -276,6 +276,22 @@ long contactsBySweep(const ParticleStore& p) {
   return count;
 }
 
+/// No gravity, no walls, a time step of 20 us, and the given Verlet criterion.
+WorldSettings freeSpace(VerletCriterion criterion = WorldSettings{}.verletCriterion) {
+  WorldSettings s;
+  s.gravity.setZero();
+  s.timeStep = 2.0e-5;
+  s.verletCriterion = criterion;
+  return s;
+}
+
+/// Six beads of the study's radius at rest in a row along x, `gap` apart (unit: m).
+void addRow(World& w, const MaterialSet& ms, double gap) {
+  for (int i = 0; i < 6; ++i)
+    w.particles().add(Eigen::Vector3d(i * (2.0 * kBeadRadius + gap), 0.0, 0.0), kBeadRadius,
+                      ms.particle.density);
+}
+
 struct ShearRun {
   long builds = 0, steps = 0, mismatches = 0, contacts = 0;
   World::BoundTests tests;
@@ -285,17 +301,17 @@ struct ShearRun {
 /// By default a block of 8 x 24 x 8 beads (a cubic lattice 2 % wider than the beads, jittered)
 /// sheared along x at 15 /s (+-1.1 m/s at its faces) with random velocities of up to 0.1 m/s a
 /// component, no gravity, no walls (rows, shear rate, random speed and lattice spacing are the
-/// last arguments); each step the engine's contact count against the sweep's.
+/// last arguments but the near list's skin); each step the engine's contact count against the
+/// sweep's.
 ShearRun shearedBlock(VerletCriterion criterion, bool skipBoundEvaluations = true,
                       double pairWatchInSkins = WorldSettings{}.pairWatchInSkins, int rows = 24,
-                      double shearRate = 15.0, double jiggle = 0.1, double spacingInRadii = 2.04) {
+                      double shearRate = 15.0, double jiggle = 0.1, double spacingInRadii = 2.04,
+                      double nearSkinInSkins = WorldSettings{}.nearSkinInSkins) {
   MaterialSet ms = studyMeasuredSet();
-  WorldSettings s;
-  s.gravity.setZero();
-  s.timeStep = 2.0e-5;
-  s.verletCriterion = criterion;
+  WorldSettings s = freeSpace(criterion);
   s.skipBoundEvaluations = skipBoundEvaluations;
   s.pairWatchInSkins = pairWatchInSkins;
+  s.nearSkinInSkins = nearSkinInSkins;
   World w(ms, s);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), size(0.95, 1.0);
@@ -365,8 +381,87 @@ TEST(VerletCriterion, SkippedBoundEvaluationsChangeNoDecision) {
 /// A gas: 8 x 8 x 8 beads on a lattice of 2.6 radii (gaps of 1.9 mm, under the skin), at random
 /// velocities of up to 0.5 m/s a component, unsheared. Neighbours do not move together, and the
 /// far limit (4.5 mm, some 300 steps at the fastest beads) is far off.
-ShearRun beadGas(VerletCriterion criterion, double pairWatchInSkins) {
-  return shearedBlock(criterion, true, pairWatchInSkins, 8, 0.0, 0.5, 2.6);
+ShearRun beadGas(VerletCriterion criterion, double pairWatchInSkins,
+                 double nearSkinInSkins = WorldSettings{}.nearSkinInSkins) {
+  return shearedBlock(criterion, true, pairWatchInSkins, 8, 0.0, 0.5, 2.6, nearSkinInSkins);
+}
+
+// The near list passes over candidates that cannot touch before its next build: the same
+// contacts at every step (against the sweep's), the same list builds and the same bits as
+// reading every candidate, for fewer candidates read. In the sheared block (neighbours move
+// together, 1.1 m/s at the faces) and in the gas (they do not), at a thin and a thick near skin.
+TEST(NearList, SameContactsAndBitsAsReadingEveryCandidate) {
+  const double watch = WorldSettings{}.pairWatchInSkins;
+  struct Case {
+    const char* name;
+    ShearRun every, thin, standard, thick;
+  };
+  const auto block = [&](double near) {
+    return shearedBlock(VerletCriterion::RelativePairs, true, watch, 24, 15.0, 0.1, 2.04, near);
+  };
+  const auto gas = [&](double near) {
+    return beadGas(VerletCriterion::RelativePairs, watch, near);
+  };
+  const double standard = WorldSettings{}.nearSkinInSkins;
+  for (const Case& c : {Case{"sheared block", block(0.0), block(0.05), block(standard), block(0.9)},
+                        Case{"bead gas", gas(0.0), gas(0.05), gas(standard), gas(0.9)}}) {
+    SCOPED_TRACE(c.name);
+    std::printf(
+        "%s: candidates read per step %.1f (every one), %.1f / %.1f / %.1f with a near skin of "
+        "0.05 / %.2f / 0.9 skins; near lists built at %ld / %ld / %ld of %ld steps\n",
+        c.name, double(c.every.tests.nearScanned) / c.every.steps,
+        double(c.thin.tests.nearScanned) / c.thin.steps,
+        double(c.standard.tests.nearScanned) / c.standard.steps,
+        double(c.thick.tests.nearScanned) / c.thick.steps, standard, c.thin.tests.nearBuilds,
+        c.standard.tests.nearBuilds, c.thick.tests.nearBuilds, c.every.steps);
+    EXPECT_EQ(c.every.tests.nearBuilds, 0);
+    EXPECT_GT(c.every.contacts, 500);
+    for (const ShearRun* r : {&c.thin, &c.standard, &c.thick}) {
+      EXPECT_EQ(r->mismatches, 0);
+      EXPECT_EQ(r->contacts, c.every.contacts);
+      EXPECT_EQ(r->builds, c.every.builds);
+      EXPECT_EQ(r->hash, c.every.hash);
+      EXPECT_GE(r->tests.nearBuilds, r->builds);  // at least once a Verlet list
+      EXPECT_LT(r->tests.nearBuilds, r->steps);
+      EXPECT_LT(r->tests.nearScanned, c.every.tests.nearScanned);
+    }
+    // A thinner near skin lists fewer candidates and is built again more often.
+    EXPECT_GT(c.thin.tests.nearBuilds, c.thick.tests.nearBuilds);
+  }
+}
+
+// A bead moved by hand (through World::particles()) into a listed partner that was not near
+// at the near list's build, by less than it takes to build the Verlet list again: the near list
+// is built afresh and the contact is seen.
+TEST(NearList, BeadMovedByHandIsSeen) {
+  MaterialSet ms = studyMeasuredSet();
+  const WorldSettings s = freeSpace(VerletCriterion::RelativePairs);
+  World w(ms, s);
+  // Gaps of 2 mm: under the skin (the pairs are listed), over the near skin (not near).
+  const double gap = 2.0e-3;
+  ASSERT_LT(gap, s.skin);
+  ASSERT_GT(gap, s.nearSkinInSkins * s.skin);
+  addRow(w, ms, gap);
+  for (int k = 0; k < 3; ++k) w.step();
+  ASSERT_EQ(w.diagnostics().listBuilds, 1);
+  ASSERT_EQ(w.neighbors().pairCount(), 5u);
+  const long nearBuilds = w.boundTests().nearBuilds;
+  EXPECT_EQ(nearBuilds, 1);                     // the beads are at rest: the near list holds
+  w.particles().position[2].x() += gap + 1e-4;  // 0.1 mm into bead 3
+  w.step();
+  ASSERT_EQ(w.diagnostics().listBuilds, 1);  // the Verlet list holds, its pair 2-3 with it
+  EXPECT_EQ(w.boundTests().nearBuilds, nearBuilds + 1);
+  EXPECT_EQ(w.diagnostics().contactsPP, 1);
+  EXPECT_EQ(contactsBySweep(std::as_const(w).particles()), 1);
+}
+
+TEST(NearList, SkinOutsideItsRangeIsRefused) {
+  MaterialSet ms = studyMeasuredSet();
+  for (double near : {-0.1, 1.0, std::nan("")}) {
+    WorldSettings s;
+    s.nearSkinInSkins = near;
+    EXPECT_THROW(World(ms, s), std::invalid_argument) << near;
+  }
 }
 
 // The pair test builds the list only once a pair it left out touches: no contact missed, and
@@ -414,14 +509,10 @@ TEST(VerletCriterion, PairTestBuildsAtTheSameStepsWhateverItsWatchLevel) {
 // test assumed the build's radii, so the next step builds the list again.
 TEST(VerletCriterion, BeadGrownByHandIsSeenByThePairTest) {
   MaterialSet ms = studyMeasuredSet();
-  WorldSettings s;
-  s.gravity.setZero();
-  s.timeStep = 2.0e-5;
-  s.verletCriterion = VerletCriterion::RelativePairs;
+  const WorldSettings s = freeSpace(VerletCriterion::RelativePairs);
   World w(ms, s);
-  const double r = kBeadRadius, gap = 3.5e-3;
-  for (int i = 0; i < 6; ++i)
-    w.particles().add(Eigen::Vector3d(i * (2.0 * r + gap), 0.0, 0.0), r, ms.particle.density);
+  const double gap = 3.5e-3;
+  addRow(w, ms, gap);
   w.step();
   w.step();
   ASSERT_EQ(w.diagnostics().listBuilds, 1);
@@ -439,16 +530,12 @@ TEST(VerletCriterion, BeadGrownByHandIsSeenByThePairTest) {
 // displacement, right after a build (when the bound is known to be zero).
 TEST(VerletCriterion, BeadMovedByHandIsSeenByTheNextListTest) {
   MaterialSet ms = studyMeasuredSet();
-  WorldSettings s;
-  s.gravity.setZero();
-  s.timeStep = 2.0e-5;
+  const WorldSettings s = freeSpace();
   World w(ms, s);
-  const double r = kBeadRadius;
   // A row along x with gaps of 3.5 mm (more than the skin, less than the largest displacement
   // before a rebuild, 1.5 skins), at rest.
   const double gap = 3.5e-3;
-  for (int i = 0; i < 6; ++i)
-    w.particles().add(Eigen::Vector3d(i * (2.0 * r + gap), 0.0, 0.0), r, ms.particle.density);
+  addRow(w, ms, gap);
   w.step();
   w.step();
   ASSERT_EQ(w.diagnostics().listBuilds, 1);
@@ -468,9 +555,7 @@ TEST(VerletCriterion, BeadMovedByHandIsSeenByTheNextListTest) {
 // touch.
 TEST(VerletCriterion, BlocksClosingAcrossACellBoundaryAreSeen) {
   MaterialSet ms = studyMeasuredSet();
-  WorldSettings s;
-  s.gravity.setZero();
-  s.timeStep = 2.0e-5;
+  const WorldSettings s = freeSpace();
   World w(ms, s);
   const double r = kBeadRadius, spacing = 2.04 * r;
   const double cell = 2.0 * r + 2.0 * kFarDisplacementInSkins * s.skin;  // World's cell side
