@@ -304,10 +304,11 @@ int main(int argc, char** argv) {
         "       Verlet criterion since the start: %ld bound evaluations, %ld measures of the "
         "watched pairs alone, %ld tests known without (%.1f evaluations a build); %ld bead "
         "pairs examined, %ld measured; lists ended by a bead at the far limit %ld, by a pair "
-        "touching %ld\n",
+        "touching %ld; near lists built %ld times in %ld steps\n",
         b.evaluations, b.pairMeasures, b.skips,
         evaluations / static_cast<double>(std::max(v.world->diagnostics().listBuilds, 1L)),
-        b.pairsExamined, b.pairsMeasured, b.farBuilds, b.touchBuilds);
+        b.pairsExamined, b.pairsMeasured, b.farBuilds, b.touchBuilds, b.nearBuilds,
+        v.world->diagnostics().step);
   }
   return 0;
 }

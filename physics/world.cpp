@@ -1260,7 +1260,14 @@ void World::computeForces() {
   const bool nearBuild =
       nearSkin > 0.0 && (nearStale_ || !(2.0 * driftSinceNear_ < nearSkin * (1.0 - 1e-6)));
   if (nearBuild) {
-    nearOffset_.resize(neighbors_.partner.size());
+    // Grown to the list's length and a sixteenth, not doubled (the list changes length a little
+    // at each build; its contents are written afresh).
+    const std::size_t pairs = neighbors_.partner.size();
+    if (nearOffset_.capacity() < pairs) {
+      std::vector<std::uint16_t>().swap(nearOffset_);
+      nearOffset_.reserve(pairs + pairs / 16);
+    }
+    nearOffset_.resize(pairs);
     nearRowEnd_.resize(p.size());
     nearStale_ = false;
     driftSinceNear_ = 0.0;
