@@ -815,7 +815,7 @@ void World::stepOnce(bool fuseNext) {
 void World::advance(double duration) { advanceSteps(std::lround(duration / settings_.timeStep)); }
 
 namespace {
-constexpr std::size_t kRowGrain = 256;  ///< Verlet-list rows per chunk of the pair loop
+constexpr std::size_t kRowGrain = 1024;  ///< Verlet-list rows per chunk of the pair loop
 /// How far ahead the pair loop prefetches a partner's lines: in pass 1 (which candidates touch,
 /// about 5 ns a candidate) by candidates, in pass 2 (the gather, about 10 ns a contact) by
 /// touching pairs. Far enough for a miss to main memory to arrive in time. At 100 000 beads on
