@@ -388,8 +388,10 @@ ShearRun beadGas(VerletCriterion criterion, double pairWatchInSkins,
 
 // The near list passes over candidates that cannot touch before its next build: the same
 // contacts at every step (against the sweep's), the same list builds and the same bits as
-// reading every candidate, for fewer candidates read. In the sheared block (neighbours move
-// together, 1.1 m/s at the faces) and in the gas (they do not), at a thin and a thick near skin.
+// reading every candidate, for fewer candidates read. In a sheared block of 8 x 48 x 8 beads
+// (neighbours move together, 2.3 m/s at the faces; two force blocks of about 1 536 rows, so
+// two of the pair loop's chunks each) and in the gas (they do not), at a thin and a thick
+// near skin.
 TEST(NearList, SameContactsAndBitsAsReadingEveryCandidate) {
   const double watch = WorldSettings{}.pairWatchInSkins;
   struct Case {
@@ -397,7 +399,7 @@ TEST(NearList, SameContactsAndBitsAsReadingEveryCandidate) {
     ShearRun every, thin, standard, thick;
   };
   const auto block = [&](double near) {
-    return shearedBlock(VerletCriterion::RelativePairs, true, watch, 24, 15.0, 0.1, 2.04, near);
+    return shearedBlock(VerletCriterion::RelativePairs, true, watch, 48, 15.0, 0.1, 2.04, near);
   };
   const auto gas = [&](double near) {
     return beadGas(VerletCriterion::RelativePairs, watch, near);

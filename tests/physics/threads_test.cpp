@@ -54,6 +54,20 @@ TEST(Threads, TrajectoryIsBitIdenticalForOneTwoAndThreeThreads) {
   }
 }
 
+// A bed of about 4 300 beads (the study's FD 5 %): each force block holds more rows than one
+// chunk of the pair loop (1 024 rows), so chunks end inside a block, on both threads.
+TEST(Threads, TrajectoryIsBitIdenticalInABedOfSeveralChunksABlock) {
+  const Outcome one = runWith(1, rolling::Model::Edem, 1, 0, WorldSettings{}.keepBuildArraysBelow,
+                              WorldSettings{}.broadphaseGroup, 0.05);
+  const Outcome two = runWith(2, rolling::Model::Edem, 1, 0, WorldSettings{}.keepBuildArraysBelow,
+                              WorldSettings{}.broadphaseGroup, 0.05);
+  ASSERT_GT(one.beads, 4u * 1024u);  // two blocks of more than 1 024 rows
+  EXPECT_GT(one.contacts, 2000);
+  EXPECT_EQ(one.hash, two.hash);
+  EXPECT_EQ(one.kinetic, two.kinetic);
+  EXPECT_EQ(one.contacts, two.contacts);
+}
+
 // Fewer chunks of 64 beads than threads (the loops over beads then leave some threads out):
 // every bead is still moved and summed once, by one of the threads that run.
 TEST(Threads, FewerBeadChunksThanThreadsGiveTheSameBits) {
