@@ -219,9 +219,11 @@ int main(int argc, char** argv) {
                   v.c.world.keepBuildArraysBelow = static_cast<std::size_t>(keepArraysBelow);
                   v.c.world.forceBlockLevels = blockLevels;
                   v.c.world.nearSkinInSkins = v.near;
-                  std::fprintf(stderr,
-                               "preparing FD %.2f %% skin %.2f mm %s tiles %d, %d thread(s)...\n",
-                               fd, skin * 1e3, b.c_str(), tiles, t);
+                  std::fprintf(
+                      stderr,
+                      "preparing FD %.2f %% skin %.2f mm %s tiles %d, %d thread(s), near %.2f "
+                      "skins...\n",
+                      fd, skin * 1e3, b.c_str(), tiles, t, near);
                   v.world = discsim::makeDiscWorld(v.c);
                   discsim::settleBed(*v.world, v.c);
                   v.world->disc()->setAngularSpeed(v.c.spinSpeed);

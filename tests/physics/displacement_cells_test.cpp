@@ -427,7 +427,7 @@ TEST(NearList, SameContactsAndBitsAsReadingEveryCandidate) {
       EXPECT_LT(r->tests.nearBuilds, r->steps);
       EXPECT_LT(r->tests.nearScanned, c.every.tests.nearScanned);
     }
-    // A thinner near skin lists fewer candidates and is built again more often.
+    // A thinner near skin is built again more often (the drifts close it sooner).
     EXPECT_GT(c.thin.tests.nearBuilds, c.thick.tests.nearBuilds);
   }
 }
