@@ -103,65 +103,77 @@ void NeighborList::rebuild(std::size_t n, std::span<const PairSpan> parts) {
 std::size_t NeighborList::scratchBytes() const {
   return carriedPair_.capacity() * sizeof(std::pair<int, int>) + carriedTouching_.capacity() +
          (carriedHistory_.shear.capacity() + carriedHistory_.rollingTorque.capacity()) *
-             sizeof(Eigen::Vector3d) +
-         (scratchStart_.capacity() + scratchPartner_.capacity()) * sizeof(int) +
-         (scratchHistory_.shear.capacity() + scratchHistory_.rollingTorque.capacity()) *
-             sizeof(Eigen::Vector3d) +
-         scratchTouching_.capacity();
+             sizeof(Eigen::Vector3d);
 }
 
 void NeighborList::permute(const std::vector<int>& newOfOld) {
   const std::size_t n = newOfOld.size();
   const std::size_t rows = rowStart.empty() ? 0 : rowStart.size() - 1;
-  // Counting sort of the renamed pairs by their new row, then each row sorted by partner.
-  scratchStart_.assign(n + 1, 0);
-  for (std::size_t i = 0; i < rows; ++i)
-    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
-      const int a = newOfOld[i], b = newOfOld[static_cast<std::size_t>(partner[k])];
-      ++scratchStart_[static_cast<std::size_t>(std::min(a, b)) + 1];
-    }
-  for (std::size_t i = 0; i < n; ++i) scratchStart_[i + 1] += scratchStart_[i];
   const std::size_t pairs = partner.size();
-  scratchPartner_.resize(pairs);
-  scratchHistory_.withRollingTorque = history.withRollingTorque;
-  scratchHistory_.assign(pairs);
-  scratchTouching_.resize(pairs);
-  std::vector<int> fill(scratchStart_.begin(), scratchStart_.end() - 1);
+  // The renamed pair of old pair k of row i: (min(a, b), max(a, b)) with a, b the new names of
+  // i and its partner; flipped when a > b.
+  auto renamed = [&](std::size_t i, std::size_t k) {
+    return std::pair<int, int>(newOfOld[i], newOfOld[static_cast<std::size_t>(partner[k])]);
+  };
+  // 1. The new rows' sizes, then their starts (a counting sort by the new row).
+  std::vector<int> start(n + 1, 0);
   for (std::size_t i = 0; i < rows; ++i)
     for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
-      const int a = newOfOld[i], b = newOfOld[static_cast<std::size_t>(partner[k])];
-      const int slot = fill[static_cast<std::size_t>(std::min(a, b))]++;
-      scratchPartner_[slot] = std::max(a, b);
-      ContactHistory h = history.get(static_cast<std::size_t>(k));
-      if (a > b) {  // 0 - x, not -x: a zero spring stays +0, as a fresh one (rebuild's test)
-        h.shear = Eigen::Vector3d::Zero() - h.shear;
-        h.rollingTorque = Eigen::Vector3d::Zero() - h.rollingTorque;
-      }
-      scratchHistory_.set(static_cast<std::size_t>(slot), h);
-      scratchTouching_[slot] = touching[k];
+      const auto [a, b] = renamed(i, static_cast<std::size_t>(k));
+      ++start[static_cast<std::size_t>(std::min(a, b)) + 1];
     }
-  // Rows are short: an insertion sort by partner, moving history and flag along.
-  for (std::size_t i = 0; i < n; ++i)
-    for (int k = scratchStart_[i] + 1; k < scratchStart_[i + 1]; ++k)
-      for (int m = k; m > scratchStart_[i] && scratchPartner_[m - 1] > scratchPartner_[m]; --m) {
-        std::swap(scratchPartner_[m - 1], scratchPartner_[m]);
-        const ContactHistory moved = scratchHistory_.get(static_cast<std::size_t>(m - 1));
-        scratchHistory_.set(static_cast<std::size_t>(m - 1),
-                            scratchHistory_.get(static_cast<std::size_t>(m)));
-        scratchHistory_.set(static_cast<std::size_t>(m), moved);
-        std::swap(scratchTouching_[m - 1], scratchTouching_[m]);
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  // 2. Each new slot's partner and the old pair it takes its history from (the top bit: the
+  // history is flipped), each row then sorted by partner (rows are short: an insertion sort).
+  // 8 bytes a pair, where a second list (partners, histories and flags) took 29.
+  constexpr std::uint32_t kFlip = 0x80000000u;
+  std::vector<std::pair<int, std::uint32_t>> slot(pairs);
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < rows; ++i)
+      for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
+        const auto [a, b] = renamed(i, static_cast<std::size_t>(k));
+        const std::uint32_t from = static_cast<std::uint32_t>(k) | (a > b ? kFlip : 0u);
+        slot[static_cast<std::size_t>(fill[static_cast<std::size_t>(std::min(a, b))]++)] = {
+            std::max(a, b), from};
       }
-  rowStart.swap(scratchStart_);
-  partner.swap(scratchPartner_);
-  std::swap(history, scratchHistory_);
-  touching.swap(scratchTouching_);
-  // The second list is freed whether or not keepScratch: a renumbering comes only every
-  // reorderInterval builds, and keeping it would hold a whole list (about 150 bytes a bead).
-  releaseMemory(scratchStart_);
-  releaseMemory(scratchPartner_);
-  releaseMemory(scratchHistory_.shear);
-  releaseMemory(scratchHistory_.rollingTorque);
-  releaseMemory(scratchTouching_);
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    std::sort(slot.begin() + start[i], slot.begin() + start[i + 1],
+              [](const auto& x, const auto& y) { return x.first < y.first; });
+  // 3. The partners, then the histories and flags moved into their slots in place, cycle by
+  // cycle of the permutation (new slot s takes old pair from(s)'s).
+  for (std::size_t s = 0; s < pairs; ++s) partner[s] = slot[s].first;
+  auto from = [&](std::size_t s) { return static_cast<std::size_t>(slot[s].second & ~kFlip); };
+  // The history old pair from(s) brings to slot s: 0 - x, not -x, when flipped, so that a zero
+  // spring stays +0, as a fresh one (rebuild's test).
+  auto arriving = [&](std::size_t s, ContactHistory h) {
+    if (slot[s].second & kFlip) {
+      h.shear = Eigen::Vector3d::Zero() - h.shear;
+      h.rollingTorque = Eigen::Vector3d::Zero() - h.rollingTorque;
+    }
+    return h;
+  };
+  std::vector<bool> placed(pairs, false);
+  for (std::size_t first = 0; first < pairs; ++first) {
+    if (placed[first]) continue;
+    const ContactHistory firstHistory = history.get(first);
+    const std::uint8_t firstTouching = touching[first];
+    std::size_t s = first;
+    for (;;) {
+      placed[s] = true;
+      const std::size_t k = from(s);
+      if (k == first) {
+        history.set(s, arriving(s, firstHistory));
+        touching[s] = firstTouching;
+        break;
+      }
+      history.set(s, arriving(s, history.get(k)));
+      touching[s] = touching[k];
+      s = k;
+    }
+  }
+  rowStart.swap(start);
 }
 
 }  // namespace discsim

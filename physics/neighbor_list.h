@@ -32,14 +32,14 @@ struct NeighborList {
   void rebuild(std::size_t particleCount, std::span<const PairSpan> parts);
   /// Renumbers the beads (bead i becomes newOfOld[i]) keeping every pair's history. A pair whose
   /// order flips (new i > new j) has its history negated: the shear spring and the epsd2 torque
-  /// are kept for bead i against bead j.
+  /// are kept for bead i against bead j. The pairs are moved within the list's own arrays (8
+  /// bytes a pair on top while it runs, freed after it).
   void permute(const std::vector<int>& newOfOld);
   /// A rebuild writes the new list over the old one's storage (grown with a little headroom when
   /// the pairs outgrow it); only the old list's live pairs (in contact or with a history) are
   /// copied aside first. keepScratch keeps that copy's arrays for the next rebuild, which then
   /// reuses their storage; by default they are freed (no memory held between calls, but fresh
-  /// pages to fault in at each rebuild). Either way gives the same list. A permute writes a
-  /// whole second list, always freed after it (it comes every few builds only).
+  /// pages to fault in at each rebuild). Either way gives the same list.
   bool keepScratch = false;
   /// Bytes the scratch arrays hold between calls (0 unless keepScratch).
   std::size_t scratchBytes() const;
@@ -49,10 +49,6 @@ struct NeighborList {
   std::vector<std::pair<int, int>> carriedPair_;
   std::vector<std::uint8_t> carriedTouching_;
   ContactHistories carriedHistory_;
-  // permute's second list
-  std::vector<int> scratchStart_, scratchPartner_;
-  ContactHistories scratchHistory_;
-  std::vector<std::uint8_t> scratchTouching_;
 };
 
 }  // namespace discsim

@@ -316,6 +316,48 @@ TEST(NeighborListPermute, KeepsEveryPairAndFlipsTheHistoryOfReversedPairs) {
   EXPECT_GT(flipped, 0u);
 }
 
+// Renumbering moves the pairs within the list's own arrays (no second list is mapped: about
+// 190 bytes a bead at a list's size), each pair's contact flag with it.
+TEST(NeighborListPermute, MovesThePairsWithinTheListsOwnStorage) {
+  const std::size_t n = 300;
+  const std::vector<Eigen::Vector3d> x = randomCloud(n, 9);
+  NeighborList list;
+  list.rebuild(n, closePairs(x, 0.12));
+  ASSERT_GT(list.pairCount(), 200u);
+  std::map<std::pair<int, int>, std::uint8_t> flag;  // by (i, j)
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+      list.touching[k] = static_cast<std::uint8_t>(k % 3 == 0);
+      list.history.shear[k] = Eigen::Vector3d(0.0, k, 0.0);
+      flag[{static_cast<int>(i), list.partner[k]}] = list.touching[k];
+    }
+  const int* partners = list.partner.data();
+  const Eigen::Vector3d* springs = list.history.shear.data();
+  const std::uint8_t* flags = list.touching.data();
+  std::vector<int> newOfOld(n);
+  for (std::size_t i = 0; i < n; ++i) newOfOld[i] = static_cast<int>(n - 1 - (i * 7) % n);
+  list.permute(newOfOld);
+  EXPECT_EQ(list.partner.data(), partners);
+  EXPECT_EQ(list.history.shear.data(), springs);
+  EXPECT_EQ(list.touching.data(), flags);
+  std::vector<int> oldOfNew(n);
+  for (std::size_t i = 0; i < n; ++i)
+    oldOfNew[static_cast<std::size_t>(newOfOld[i])] = static_cast<int>(i);
+  std::size_t pairs = 0, touching = 0;
+  for (std::size_t a = 0; a < n; ++a)
+    for (int k = list.rowStart[a]; k < list.rowStart[a + 1]; ++k) {
+      const int i = oldOfNew[a], j = oldOfNew[static_cast<std::size_t>(list.partner[k])];
+      const auto it = flag.find({std::min(i, j), std::max(i, j)});
+      ASSERT_NE(it, flag.end());
+      EXPECT_EQ(list.touching[k], it->second);
+      ++pairs;
+      touching += list.touching[k];
+    }
+  EXPECT_EQ(pairs, flag.size());
+  EXPECT_GT(touching, 0u);
+  EXPECT_LT(touching, pairs);
+}
+
 TEST(WorldReorder, ResortedRunFollowsTheSameBeadsAsAnUnsortedOne) {
   // The same settling bed with and without re-sorting (every 2nd list build, epsd2 so that the
   // rolling spring history is carried too): only the order of the additions differs, so bead by
