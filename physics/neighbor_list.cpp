@@ -124,8 +124,8 @@ void NeighborList::permute(const std::vector<int>& newOfOld) {
     }
   for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
   // 2. Each new slot's partner and the old pair it takes its history from (the top bit: the
-  // history is flipped), each row then sorted by partner (rows are short: an insertion sort).
-  // 8 bytes a pair, where a second list (partners, histories and flags) took 29.
+  // history is flipped), each row then sorted by partner (a row's partners are distinct, so the
+  // order is unique). 8 bytes a pair, where a second list (partners, histories and flags) took 29.
   constexpr std::uint32_t kFlip = 0x80000000u;
   std::vector<std::pair<int, std::uint32_t>> slot(pairs);
   {
