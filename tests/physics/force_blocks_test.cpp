@@ -328,7 +328,6 @@ TEST(NeighborListPermute, MovesThePairsWithinTheListsOwnStorage) {
   for (std::size_t i = 0; i < n; ++i)
     for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
       list.touching[k] = static_cast<std::uint8_t>(k % 3 == 0);
-      list.history.shear[k] = Eigen::Vector3d(0.0, k, 0.0);
       flag[{static_cast<int>(i), list.partner[k]}] = list.touching[k];
     }
   const int* partners = list.partner.data();
