@@ -138,6 +138,9 @@ void ForceBlocks::indexCrossPairs(std::size_t n, const NeighborList& list) {
   forEachCrossPair(blockStart, rows, list, [&](int k, std::size_t j) {
     crossPair[static_cast<std::size_t>(fill[j]++)] = k;
   });
+  crossBead.clear();
+  for (std::size_t j = 0; j < n; ++j)
+    if (crossStart[j] < crossStart[j + 1]) crossBead.push_back(static_cast<int>(j));
 }
 
 }  // namespace discsim

@@ -19,7 +19,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "physics/neighbor_list.h"
@@ -34,9 +36,19 @@ struct ForceBlocks {
   std::vector<int> blockStart;  ///< first bead of each block, then N                 (K+1)
   std::vector<int> crossStart;  ///< CSR offsets into crossPair, per partner j        (N+1)
   std::vector<int> crossPair;   ///< cross pairs k of each partner j, by increasing i (C)
+  std::vector<int> crossBead;   ///< the partners j with a cross pair, increasing     (<= N)
 
   int count() const { return blockStart.empty() ? 0 : static_cast<int>(blockStart.size()) - 1; }
   std::size_t crossCount() const { return crossPair.size(); }
+  /// The partners with a cross pair in [begin, end), as a range of crossBead: a pass over them
+  /// reads no entry of the beads without one (most of the bed).
+  std::pair<const int*, const int*> crossBeadsIn(std::size_t begin, std::size_t end) const {
+    const int* first = std::lower_bound(crossBead.data(), crossBead.data() + crossBead.size(),
+                                        static_cast<int>(begin));
+    const int* last =
+        std::lower_bound(first, crossBead.data() + crossBead.size(), static_cast<int>(end));
+    return {first, last};
+  }
   /// The slot (index into crossPair) of pair k with partner j, or -1 if it is not a cross pair.
   /// A search of j's few slots (they run by increasing k): no per-pair array (4 bytes a pair).
   int slotOf(int k, int j) const {

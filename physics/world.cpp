@@ -483,7 +483,10 @@ void World::prepare() {
 void World::addCrossShares(std::size_t begin, std::size_t end) {
   ParticleStore& p = particles_;
   const bool edem = settings_.rollingModel == rolling::Model::Edem;
-  for (std::size_t i = begin; i < end; ++i) {
+  // Only the beads with a cross pair (the partners of the pairs across a block's lower cut).
+  const auto [first, last] = blocks_.crossBeadsIn(begin, end);
+  for (const int* bead = first; bead != last; ++bead) {
+    const std::size_t i = static_cast<std::size_t>(*bead);
     for (int c = blocks_.crossStart[i]; c < blocks_.crossStart[i + 1]; ++c) {
       if (!neighbors_.touching[blocks_.crossPair[static_cast<std::size_t>(c)]]) continue;
       const CrossForce& cf = crossForce_[static_cast<std::size_t>(c)];
@@ -1548,8 +1551,9 @@ void World::computeForces() {
             // With blocks side by side, a bead with cross pairs waits for the blocks below (the
             // pass after this loop); the others are moved now, by runs.
             std::size_t run = rowBegin;
-            for (std::size_t i = rowBegin; i < rowEnd; ++i) {
-              if (blocks_.crossStart[i] == blocks_.crossStart[i + 1]) continue;
+            const auto [crossFirst, crossLast] = blocks_.crossBeadsIn(rowBegin, rowEnd);
+            for (const int* bead = crossFirst; bead != crossLast; ++bead) {
+              const std::size_t i = static_cast<std::size_t>(*bead);
               finishBeads(run, i, thread);
               deferred.push_back(static_cast<int>(i));
               run = i + 1;

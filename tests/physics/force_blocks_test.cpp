@@ -154,6 +154,24 @@ TEST(ForceBlocks, CrossPairsAreIndexedByPartnerInRowOrder) {
   for (std::size_t j = 0; j < n; ++j)
     for (int c = blocks.crossStart[j]; c + 1 < blocks.crossStart[j + 1]; ++c)
       EXPECT_LT(blocks.crossPair[c], blocks.crossPair[c + 1]);
+  // crossBeadsIn gives, for any range of beads, exactly the partners in it with a cross pair,
+  // by increasing index (the force loop adds cross shares and defers beads through it alone).
+  std::set<int> withCross;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k)
+      if (blocks.slotOf(k, list.partner[k]) >= 0) withCross.insert(list.partner[k]);
+  ASSERT_FALSE(withCross.empty());
+  const auto [all, allEnd] = blocks.crossBeadsIn(0, n);
+  EXPECT_EQ(std::vector<int>(all, allEnd), std::vector<int>(withCross.begin(), withCross.end()));
+  for (std::size_t begin = 0; begin <= n; begin += 37)
+    for (std::size_t end = begin; end <= n; end += 53) {
+      const auto [first, last] = blocks.crossBeadsIn(begin, end);
+      const std::vector<int> got(first, last);
+      std::vector<int> want;
+      for (int j : withCross)
+        if (j >= static_cast<int>(begin) && j < static_cast<int>(end)) want.push_back(j);
+      ASSERT_EQ(got, want) << "beads [" << begin << ", " << end << ")";
+    }
 }
 
 // A list that keeps its scratch arrays for reuse (keepScratch) builds the same lists as one that
