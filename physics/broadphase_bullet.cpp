@@ -631,13 +631,16 @@ struct BulletBroadphase::Impl {
            std::uint32_t* out) const {
     const btVector3& lo = itemMin[against];
     const btVector3& hi = itemMax[against];
+    const double loX = lo.x(), loY = lo.y(), loZ = lo.z(), hiX = hi.x(), hiY = hi.y(), hiZ = hi.z();
     int count = 0;
     for (std::size_t u = beadBegin(of); u < beadEnd(of); ++u) {
       const double h = (radius[u] + margin) * scale;
       const btVector3& c = centre[u];
-      const bool meets = !outOfPlay[u] && c.x() + h >= lo.x() && c.x() - h <= hi.x() &&
-                         c.y() + h >= lo.y() && c.y() - h <= hi.y() && c.z() + h >= lo.z() &&
-                         c.z() - h <= hi.z();
+      // Every test made, combined with & rather than &&: whether a bead meets the box is close
+      // to a coin toss, so a branch per test would mispredict often.
+      const bool meets = (outOfPlay[u] == 0) & (c.x() + h >= loX) & (c.x() - h <= hiX) &
+                         (c.y() + h >= loY) & (c.y() - h <= hiY) & (c.z() + h >= loZ) &
+                         (c.z() - h <= hiZ);
       out[count] = static_cast<std::uint32_t>(u);
       count += meets ? 1 : 0;
     }
@@ -738,18 +741,23 @@ struct BulletBroadphase::Impl {
     t.itemPairs = 0;
     t.itemPairList.clear();
     const int self = static_cast<int>(k);
-    // A bead pair (a < b, both in play) of two overlapping items, or of one item.
-    auto beadPair = [&](std::size_t a, std::size_t b) {
-      ++t.beadBead;
+    // Whether a bead pair (a < b, both in play) of two overlapping items, or of one item, is
+    // listed. (A NaN distance is listed: the pair loop drops it.)
+    auto keepPair = [&](std::size_t a, std::size_t b) {
       if (test == PairTest::Spheres) {
         const double cut = radius[a] + radius[b] + 2.0 * margin;
-        if ((position[a] - position[b]).squaredNorm() >= cut * cut) return;
-      } else if (group > 1) {  // the bead boxes (with a proxy per bead, Bullet's own answer)
+        return !((position[a] - position[b]).squaredNorm() >= cut * cut);
+      }
+      if (group > 1) {  // the bead boxes (with a proxy per bead, Bullet's own answer)
         const double reachAB = (radius[a] + radius[b] + 2.0 * margin) * scale;
         const btVector3 gap = (centre[a] - centre[b]).absolute();
-        if (gap.x() > reachAB || gap.y() > reachAB || gap.z() > reachAB) return;
+        return !((gap.x() > reachAB) | (gap.y() > reachAB) | (gap.z() > reachAB));
       }
-      t.pairs.emplace_back(static_cast<int>(a), static_cast<int>(b));
+      return true;
+    };
+    auto beadPair = [&](std::size_t a, std::size_t b) {
+      ++t.beadBead;
+      if (keepPair(a, b)) t.pairs.emplace_back(static_cast<int>(a), static_cast<int>(b));
     };
     auto take = [&](int i, int j) {
       if (i == kDiscIndex || j == kDiscIndex) {
@@ -793,22 +801,35 @@ struct BulletBroadphase::Impl {
       for (std::size_t a = items; a > 0; --a) row[a] = row[a - 1];
       row[0] = 0;
       std::uint32_t fromA[kMaxGroupSize], fromB[kMaxGroupSize];
+      // An item pair's bead pairs are all tested and written here, the count advancing past
+      // the kept ones (no branch on the answer, which is close to a coin toss), then appended.
+      std::pair<int, int> found[kMaxGroupSize * kMaxGroupSize];
+      auto testAll = [&](const std::uint32_t* us, int nu, const std::uint32_t* vs, int nv,
+                         bool within) {
+        int kept = 0;
+        for (int x = 0; x < nu; ++x)
+          for (int y = within ? x + 1 : 0; y < nv; ++y) {
+            found[kept] = {static_cast<int>(us[x]), static_cast<int>(vs[y])};
+            kept += keepPair(us[x], vs[y]) ? 1 : 0;
+          }
+        t.beadBead += static_cast<std::size_t>(within ? nu * (nu - 1) / 2 : nu * nv);
+        t.pairs.insert(t.pairs.end(), found, found + kept);
+      };
       for (const Tile::Member& m : t.members) {
         const std::size_t a = m.item;
         if (home[a] != self) continue;
-        const std::size_t end = beadEnd(a);
-        for (std::size_t u = beadBegin(a); u < end; ++u) {
-          if (outOfPlay[u]) continue;
-          for (std::size_t v = u + 1; v < end; ++v)
-            if (!outOfPlay[v]) beadPair(u, v);
+        int inA = 0;  // the item's beads in play, in order
+        for (std::size_t u = beadBegin(a); u < beadEnd(a); ++u) {
+          fromA[inA] = static_cast<std::uint32_t>(u);
+          inA += outOfPlay[u] ? 0 : 1;
         }
+        testAll(fromA, inA, fromA, inA, true);
         for (std::uint32_t p = row[a]; p < row[a + 1]; ++p) {
           const std::size_t b = partner[p];
-          const int inA = sift(a, b, margin, radius, fromA);
+          inA = sift(a, b, margin, radius, fromA);
           if (inA == 0) continue;
           const int inB = sift(b, a, margin, radius, fromB);
-          for (int u = 0; u < inA; ++u)
-            for (int v = 0; v < inB; ++v) beadPair(fromA[u], fromB[v]);
+          testAll(fromA, inA, fromB, inB, false);
         }
       }
     }
