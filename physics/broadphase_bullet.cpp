@@ -833,6 +833,7 @@ struct BulletBroadphase::Impl {
         }
       }
     }
+    trimToHeadroom(t.pairs);
     t.lastPairs = t.pairs.size();
     t.lastDiscBeads = t.discBeads.size();
   }

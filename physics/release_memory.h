@@ -22,4 +22,17 @@ void reserveWithHeadroom(Vector& v, std::size_t n) {
   if (n > v.capacity()) v.reserve(n + n / 32 + 256);
 }
 
+// Cuts a vector's capacity back to its size and that headroom when it holds more than half as
+// much again (grown by doubling at a first list build, whose size nothing gave beforehand): the
+// builds after reuse the trimmed storage. One copy, at such a build only.
+template <class Vector>
+void trimToHeadroom(Vector& v) {
+  const std::size_t n = v.size();
+  if (v.capacity() <= n + n / 2 + 256) return;
+  Vector fit;
+  fit.reserve(n + n / 32 + 256);
+  fit.assign(v.begin(), v.end());
+  v.swap(fit);
+}
+
 }  // namespace discsim
