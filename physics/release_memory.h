@@ -30,7 +30,7 @@ void trimToHeadroom(Vector& v) {
   const std::size_t n = v.size();
   if (v.capacity() <= n + n / 2 + 256) return;
   Vector fit;
-  fit.reserve(n + n / 32 + 256);
+  reserveWithHeadroom(fit, n);
   fit.assign(v.begin(), v.end());
   v.swap(fit);
 }
