@@ -86,7 +86,7 @@ void writeVtu(const std::filesystem::path& path, const World& world) {
   const bool haveForces = world.diagnostics().step > 0;
   const auto contactForce = [&](std::size_t i) -> Eigen::Vector3d {
     if (!haveForces || p.lost[i]) return Eigen::Vector3d::Zero();
-    return p.force[i] - p.mass[i] * g;
+    return p.load[i].force - p.mass[i] * g;
   };
 
   writeFileAtomically(path, [&](std::ostream& out) {

@@ -7,8 +7,9 @@
 namespace discsim {
 
 void ParticleStore::reserve(std::size_t n) {
-  for (auto* v : {&position, &velocity, &angularVelocity, &force, &torque}) v->reserve(n);
-  for (auto* v : {&radius, &mass, &invMass, &inertia, &invInertia, &rollingBudget}) v->reserve(n);
+  for (auto* v : {&position, &velocity, &angularVelocity}) v->reserve(n);
+  for (auto* v : {&radius, &mass, &invMass, &inertia, &invInertia}) v->reserve(n);
+  load.reserve(n);
   lost.reserve(n);
   id.reserve(n);
 }
@@ -20,14 +21,12 @@ std::size_t ParticleStore::add(const Eigen::Vector3d& x, double r, double densit
   position.push_back(x);
   velocity.push_back(v);
   angularVelocity.push_back(Eigen::Vector3d::Zero());
-  force.push_back(Eigen::Vector3d::Zero());
-  torque.push_back(Eigen::Vector3d::Zero());
   radius.push_back(r);
   mass.push_back(m);
   invMass.push_back(1.0 / m);
   inertia.push_back(inertiaValue);
   invInertia.push_back(1.0 / inertiaValue);
-  rollingBudget.push_back(0.0);
+  load.push_back(Load{});
   lost.push_back(0);
   id.push_back(static_cast<int>(position.size()) - 1);
   return position.size() - 1;
@@ -59,15 +58,14 @@ void ParticleStore::permute(const std::vector<int>& oldOfNew) {
   permuteArray(position, oldOfNew, vectors);
   permuteArray(velocity, oldOfNew, vectors);
   permuteArray(angularVelocity, oldOfNew, vectors);
-  permuteArray(force, oldOfNew, vectors);
-  permuteArray(torque, oldOfNew, vectors);
   std::vector<double> scalars;
   permuteArray(radius, oldOfNew, scalars);
   permuteArray(mass, oldOfNew, scalars);
   permuteArray(invMass, oldOfNew, scalars);
   permuteArray(inertia, oldOfNew, scalars);
   permuteArray(invInertia, oldOfNew, scalars);
-  permuteArray(rollingBudget, oldOfNew, scalars);
+  std::vector<Load> loads;
+  permuteArray(load, oldOfNew, loads);
   std::vector<std::uint8_t> bytes;
   permuteArray(lost, oldOfNew, bytes);
   std::vector<int> ints;

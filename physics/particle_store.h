@@ -3,7 +3,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 namespace discsim {
@@ -13,14 +15,21 @@ struct ParticleStore {
   std::vector<Eigen::Vector3d> position;         ///< centre (unit: m)                 (N x 3)
   std::vector<Eigen::Vector3d> velocity;         ///< (unit: m/s)                      (N x 3)
   std::vector<Eigen::Vector3d> angularVelocity;  ///< (unit: rad/s)                    (N x 3)
-  std::vector<Eigen::Vector3d> force;            ///< total force (unit: N)            (N x 3)
-  std::vector<Eigen::Vector3d> torque;           ///< total torque (unit: N m)         (N x 3)
   std::vector<double> radius;                    ///< (unit: m)                        (N x 1)
   std::vector<double> mass;                      ///< (unit: kg)                       (N x 1)
   std::vector<double> invMass;                   ///< 1/m, 0 = fixed (unit: 1/kg)      (N x 1)
   std::vector<double> inertia;                   ///< (2/5) m R^2 (unit: kg m^2)       (N x 1)
   std::vector<double> invInertia;                ///< 1/I, 0 = rotation locked         (N x 1)
-  std::vector<double> rollingBudget;  ///< edem rolling torque magnitude (unit: N m)   (N x 1)
+  /// A bead's sums over its contacts and gravity for the step, on one cache line of its own: a
+  /// contact adds its share to its partner's sums (scattered through the arrays in a large bed)
+  /// with one line read and written, where three arrays of 24, 24 and 8 bytes a bead took two to
+  /// five (a 24-byte vector straddles two lines 3 times in 8).
+  struct alignas(64) Load {
+    Eigen::Vector3d force = Eigen::Vector3d::Zero();   ///< total force (unit: N)
+    Eigen::Vector3d torque = Eigen::Vector3d::Zero();  ///< total torque (unit: N m)
+    double rollingBudget = 0.0;  ///< edem rolling torque magnitude (unit: N m)
+  };
+  std::vector<Load> load;  ///< (N x 64 bytes)
   // Cold arrays.
   std::vector<std::uint8_t> lost;  ///< 1 once the bead has left the pan and was retired (N x 1)
   /// The bead's number: its index when it was added. World may re-sort the arrays so that beads
@@ -46,6 +55,12 @@ struct ParticleStore {
   /// The index of each bead id: indexOfId()[id[i]] == i.
   std::vector<int> indexOfId() const;
 };
+
+static_assert(sizeof(ParticleStore::Load) == 64 && std::is_standard_layout_v<ParticleStore::Load>);
+// The half-steps read the sums as doubles at these offsets (verlet::BeadArrays).
+static_assert(offsetof(ParticleStore::Load, force) == 0 &&
+              offsetof(ParticleStore::Load, torque) == 3 * sizeof(double) &&
+              offsetof(ParticleStore::Load, rollingBudget) == 6 * sizeof(double));
 
 /// FNV-1a over the raw bytes of the beads' positions, velocities and angular velocities: equal
 /// hashes mean bit-identical trajectories (across thread counts, builds or code changes).

@@ -34,9 +34,10 @@ template <bool kEdem>
     double* __restrict speed2, std::size_t begin, std::size_t end, double dt) {
   const double half = 0.5 * dt;
   for (std::size_t i = begin; i < end; ++i) {
-    const std::size_t c = 3 * i;
+    const std::size_t c = 3 * i, s8 = 8 * i;  // s8: the bead's sums (f, t and budget: 8 i)
     const double k = half * invMass[i];
-    const double vx = v[c] + k * f[c], vy = v[c + 1] + k * f[c + 1], vz = v[c + 2] + k * f[c + 2];
+    const double vx = v[c] + k * f[s8], vy = v[c + 1] + k * f[s8 + 1],
+                 vz = v[c + 2] + k * f[s8 + 2];
     const double px = x[c] + dt * vx, py = x[c + 1] + dt * vy, pz = x[c + 2] + dt * vz;
     v[c] = vx;
     v[c + 1] = vy;
@@ -48,8 +49,9 @@ template <bool kEdem>
     out[i - begin] = (dx * dx + dy * dy) + dz * dz;
     speed2[i - begin] = (vx * vx + vy * vy) + vz * vz;
     const double q = half * invInertia[i];
-    const double wx = w[c] + q * t[c], wy = w[c + 1] + q * t[c + 1], wz = w[c + 2] + q * t[c + 2];
-    const double s = kEdem ? budgetScale(wx, wy, wz, invInertia[i], budget[i], half) : 1.0;
+    const double wx = w[c] + q * t[s8], wy = w[c + 1] + q * t[s8 + 1],
+                 wz = w[c + 2] + q * t[s8 + 2];
+    const double s = kEdem ? budgetScale(wx, wy, wz, invInertia[i], budget[s8], half) : 1.0;
     // (+ 0.0: a stopped bead's w is +0, as setZero leaves it, never -0.)
     w[c] = wx * s + 0.0;
     w[c + 1] = wy * s + 0.0;
@@ -75,15 +77,16 @@ template <bool kEdem>
   const PanBounds bounds = hasPan ? *pan : PanBounds{};
   const double gx = gravity[0], gy = gravity[1], gz = gravity[2];
   for (std::size_t i = begin; i < end; ++i) {
-    const std::size_t c = 3 * i;
+    const std::size_t c = 3 * i, s8 = 8 * i;  // s8: the bead's sums (f, t and budget: 8 i)
     const double k = half * invMass[i];
-    const double vx = v[c] + k * f[c], vy = v[c + 1] + k * f[c + 1], vz = v[c + 2] + k * f[c + 2];
+    const double vx = v[c] + k * f[s8], vy = v[c + 1] + k * f[s8 + 1],
+                 vz = v[c + 2] + k * f[s8 + 2];
     v[c] = vx;
     v[c + 1] = vy;
     v[c + 2] = vz;
     const double q = half * invInertia[i];
-    double wx = w[c] + q * t[c], wy = w[c + 1] + q * t[c + 1], wz = w[c + 2] + q * t[c + 2];
-    const double s = kEdem ? budgetScale(wx, wy, wz, invInertia[i], budget[i], half) : 1.0;
+    double wx = w[c] + q * t[s8], wy = w[c + 1] + q * t[s8 + 1], wz = w[c + 2] + q * t[s8 + 2];
+    const double s = kEdem ? budgetScale(wx, wy, wz, invInertia[i], budget[s8], half) : 1.0;
     wx = wx * s + 0.0;
     wy = wy * s + 0.0;
     wz = wz * s + 0.0;
@@ -119,28 +122,26 @@ template <bool kEdem>
 namespace {
 DISCSIM_CLONES void firstHalfEdem(const BeadArrays& a, std::size_t b, std::size_t e, double dt,
                                   double* d2, double* v2) {
-  firstHalfBody<true>(a.position, a.velocity, a.angularVelocity, a.force, a.torque,
-                      a.positionAtBuild, a.invMass, a.invInertia, a.rollingBudget, d2, v2, b, e,
-                      dt);
+  firstHalfBody<true>(a.position, a.velocity, a.angularVelocity, a.load, a.load + 3,
+                      a.positionAtBuild, a.invMass, a.invInertia, a.load + 6, d2, v2, b, e, dt);
 }
 DISCSIM_CLONES void firstHalfPlain(const BeadArrays& a, std::size_t b, std::size_t e, double dt,
                                    double* d2, double* v2) {
-  firstHalfBody<false>(a.position, a.velocity, a.angularVelocity, a.force, a.torque,
-                       a.positionAtBuild, a.invMass, a.invInertia, a.rollingBudget, d2, v2, b, e,
-                       dt);
+  firstHalfBody<false>(a.position, a.velocity, a.angularVelocity, a.load, a.load + 3,
+                       a.positionAtBuild, a.invMass, a.invInertia, a.load + 6, d2, v2, b, e, dt);
 }
 DISCSIM_CLONES void secondHalfEdem(const BeadArrays& a, const std::uint8_t* lost,
                                    const PanBounds* pan, std::size_t b, std::size_t e, double dt,
                                    std::uint8_t* status, const double* g, const BeadEnergies& u) {
-  secondHalfBody<true>(a.position, a.velocity, a.angularVelocity, a.force, a.torque, a.invMass,
-                       a.invInertia, a.rollingBudget, lost, status, pan, a.mass, a.inertia, g,
-                       u.kinetic, u.gravityDot, u.specific, b, e, dt);
+  secondHalfBody<true>(a.position, a.velocity, a.angularVelocity, a.load, a.load + 3, a.invMass,
+                       a.invInertia, a.load + 6, lost, status, pan, a.mass, a.inertia, g, u.kinetic,
+                       u.gravityDot, u.specific, b, e, dt);
 }
 DISCSIM_CLONES void secondHalfPlain(const BeadArrays& a, const std::uint8_t* lost,
                                     const PanBounds* pan, std::size_t b, std::size_t e, double dt,
                                     std::uint8_t* status, const double* g, const BeadEnergies& u) {
-  secondHalfBody<false>(a.position, a.velocity, a.angularVelocity, a.force, a.torque, a.invMass,
-                        a.invInertia, a.rollingBudget, lost, status, pan, a.mass, a.inertia, g,
+  secondHalfBody<false>(a.position, a.velocity, a.angularVelocity, a.load, a.load + 3, a.invMass,
+                        a.invInertia, a.load + 6, lost, status, pan, a.mass, a.inertia, g,
                         u.kinetic, u.gravityDot, u.specific, b, e, dt);
 }
 }  // namespace

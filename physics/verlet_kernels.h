@@ -11,7 +11,8 @@
 //
 // (fixed beads, 1/m = 0, and rotation-locked ones, 1/I = 0, keep their zero velocities). The
 // edem budget (rolling_friction.h, applyEdemBudget) takes b (dt/2) / I off |w|, stopping at zero.
-// Vectors are the x, y, z triplets of std::vector<Eigen::Vector3d> storage (3 doubles per bead).
+// Vectors are the x, y, z triplets of std::vector<Eigen::Vector3d> storage (3 doubles per bead);
+// the sums are read from ParticleStore::Load's 8 doubles a bead.
 #pragma once
 
 #include <cstddef>
@@ -20,14 +21,14 @@
 namespace discsim::verlet {
 
 struct BeadArrays {
-  double* position;               ///< (N x 3) (unit: m)
-  double* velocity;               ///< (N x 3) (unit: m/s)
-  double* angularVelocity;        ///< (N x 3) (unit: rad/s)
-  const double* force;            ///< (N x 3) (unit: N)
-  const double* torque;           ///< (N x 3) (unit: N m)
+  double* position;         ///< (N x 3) (unit: m)
+  double* velocity;         ///< (N x 3) (unit: m/s)
+  double* angularVelocity;  ///< (N x 3) (unit: rad/s)
+  /// (N x 8) each bead's sums (ParticleStore::Load): the force at 8 i (unit: N), the torque at
+  /// 8 i + 3 (unit: N m), the edem rolling torque magnitude at 8 i + 6 (unit: N m)
+  const double* load;
   const double* invMass;          ///< (N) (unit: 1/kg)
   const double* invInertia;       ///< (N) (unit: 1/(kg m^2))
-  const double* rollingBudget;    ///< (N) edem rolling torque magnitude (unit: N m)
   const double* positionAtBuild;  ///< (N x 3) positions at the last neighbour-list build (unit: m)
   const double* mass;             ///< (N) (unit: kg)
   const double* inertia;          ///< (N) (unit: kg m^2)

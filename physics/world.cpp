@@ -209,6 +209,9 @@ void readVectorChunked(std::istream& in, std::vector<T>& v, std::uint64_t size) 
             static_cast<std::streamsize>((v.size() - old) * sizeof(T)));
     if (!in) throw std::runtime_error("state file truncated");
   }
+  // Grown by resize, the array may hold up to twice the room it needs (the arrays of a state of
+  // 100 000 beads read back held 140 bytes a bead of slack): cut back to its size.
+  v.shrink_to_fit();
 }
 /// A vector of any length (below 2^34 bytes).
 template <class T>
@@ -228,6 +231,20 @@ void readVector(std::istream& in, std::vector<T>& v, std::uint64_t expected, con
 }
 }  // namespace
 
+/// One field of the beads' sums (ParticleStore::Load), an array of its own as the state file
+/// holds it.
+template <class T>
+std::vector<T> loadField(const ParticleStore& p, T ParticleStore::Load::*field) {
+  std::vector<T> v(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) v[i] = p.load[i].*field;
+  return v;
+}
+template <class T>
+void setLoadField(ParticleStore& p, const std::vector<T>& v, T ParticleStore::Load::*field) {
+  p.load.resize(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) p.load[i].*field = v[i];
+}
+
 void World::saveState(std::ostream& out) const {
   if (halfStepAhead_)
     throw std::logic_error("state saved between fused steps (World::advanceSteps)");
@@ -238,14 +255,14 @@ void World::saveState(std::ostream& out) const {
   writeVector(out, p.position);
   writeVector(out, p.velocity);
   writeVector(out, p.angularVelocity);
-  writeVector(out, p.force);
-  writeVector(out, p.torque);
+  writeVector(out, loadField(p, &ParticleStore::Load::force));
+  writeVector(out, loadField(p, &ParticleStore::Load::torque));
   writeVector(out, p.radius);
   writeVector(out, p.mass);
   writeVector(out, p.invMass);
   writeVector(out, p.inertia);
   writeVector(out, p.invInertia);
-  writeVector(out, p.rollingBudget);
+  writeVector(out, loadField(p, &ParticleStore::Load::rollingBudget));
   writeVector(out, p.lost);
   writeVector(out, p.id);
   writeVector(out, neighbors_.rowStart);
@@ -287,14 +304,23 @@ void World::loadState(std::istream& in) {
   readVector(in, p.position, n, "positions");
   readVector(in, p.velocity, n, "velocities");
   readVector(in, p.angularVelocity, n, "angular velocities");
-  readVector(in, p.force, n, "forces");
-  readVector(in, p.torque, n, "torques");
+  {
+    std::vector<Eigen::Vector3d> force, torque;
+    readVector(in, force, n, "forces");
+    readVector(in, torque, n, "torques");
+    setLoadField(p, force, &ParticleStore::Load::force);
+    setLoadField(p, torque, &ParticleStore::Load::torque);
+  }
   readVector(in, p.radius, n, "radii");
   readVector(in, p.mass, n, "masses");
   readVector(in, p.invMass, n, "masses");
   readVector(in, p.inertia, n, "inertias");
   readVector(in, p.invInertia, n, "inertias");
-  readVector(in, p.rollingBudget, n, "rolling budgets");
+  {
+    std::vector<double> budget;
+    readVector(in, budget, n, "rolling budgets");
+    setLoadField(p, budget, &ParticleStore::Load::rollingBudget);
+  }
   readVector(in, p.lost, n, "lost beads");
   readVector(in, p.id, n, "bead ids");
   NeighborList list;
@@ -370,7 +396,7 @@ void World::loadState(std::istream& in) {
     if (p.lost[i] > 1) throw std::runtime_error("state file corrupt (lost beads)");
     if (!(p.radius[i] > 0.0 && p.radius[i] < maxRadius) || !finite(p.mass[i]) ||
         !(p.invMass[i] >= 0.0) || !finite(p.invMass[i]) || !finite(p.inertia[i]) ||
-        !(p.invInertia[i] >= 0.0) || !finite(p.invInertia[i]) || !finite(p.rollingBudget[i]))
+        !(p.invInertia[i] >= 0.0) || !finite(p.invInertia[i]) || !finite(p.load[i].rollingBudget))
       throw std::runtime_error("state file corrupt (bead properties)");
     if (p.lost[i]) continue;
     if (!p.position[i].allFinite() || !p.velocity[i].allFinite() ||
@@ -490,9 +516,10 @@ void World::addCrossShares(std::size_t begin, std::size_t end) {
     for (int c = blocks_.crossStart[i]; c < blocks_.crossStart[i + 1]; ++c) {
       if (!neighbors_.touching[blocks_.crossPair[static_cast<std::size_t>(c)]]) continue;
       const CrossForce& cf = crossForce_[static_cast<std::size_t>(c)];
-      p.force[i] += cf.force;
-      p.torque[i] += cf.torque;
-      if (edem) p.rollingBudget[i] += cf.budget;
+      ParticleStore::Load& sums = p.load[i];
+      sums.force += cf.force;
+      sums.torque += cf.torque;
+      if (edem) sums.rollingBudget += cf.budget;
     }
   }
 }
@@ -890,9 +917,11 @@ verlet::BeadArrays World::beadArrays() {
   static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));
   ParticleStore& p = particles_;
   auto flat = [](auto& v) { return reinterpret_cast<double*>(v.data()); };
-  return {flat(p.position),       flat(p.velocity), flat(p.angularVelocity), flat(p.force),
-          flat(p.torque),         p.invMass.data(), p.invInertia.data(),     p.rollingBudget.data(),
-          flat(positionAtBuild_), p.mass.data(),    p.inertia.data()};
+  return {flat(p.position),        flat(p.velocity),
+          flat(p.angularVelocity), reinterpret_cast<const double*>(p.load.data()),
+          p.invMass.data(),        p.invInertia.data(),
+          flat(positionAtBuild_),  p.mass.data(),
+          p.inertia.data()};
 }
 
 namespace {
@@ -1088,9 +1117,10 @@ void World::wallContact(std::size_t i, const WallContact& c, const PairParams& p
       p.velocity[i] + p.angularVelocity[i].cross(-arm * c.normal) - wallVelocity;
   const ContactKinematics k{relativeVelocity, p.angularVelocity[i], wallOmega, p.invInertia[i]};
   const ContactOutput out = evaluateContact<kRolling>(params, g, k, settings_.timeStep, history);
-  p.force[i] += out.force;
-  p.torque[i] += out.torqueI;
-  p.rollingBudget[i] += out.edemBudgetI;
+  ParticleStore::Load& sums = p.load[i];
+  sums.force += out.force;
+  sums.torque += out.torqueI;
+  sums.rollingBudget += out.edemBudgetI;
   ++tally.contactsPW;
   tally.maxOverlapRatio = std::max(tally.maxOverlapRatio, 0.5 * c.overlap / r);
   tally.maxForcePW = std::max(tally.maxForcePW, out.force.norm());
@@ -1123,9 +1153,10 @@ void World::wallForces(std::size_t beadBegin, std::size_t beadEnd, PairBatch& b,
       if constexpr (kRolling == rolling::Model::Epsd2)
         panHistory_.rollingTorque[slot] = Eigen::Vector3d(b.qx[l], b.qy[l], b.qz[l]);
       panTouching_[slot] = 1;
-      p.force[i] += Eigen::Vector3d(b.fx[l], b.fy[l], b.fz[l]);
-      p.torque[i] += Eigen::Vector3d(b.tix[l], b.tiy[l], b.tiz[l]);
-      if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += b.budgetI[l];
+      ParticleStore::Load& sums = p.load[i];
+      sums.force += Eigen::Vector3d(b.fx[l], b.fy[l], b.fz[l]);
+      sums.torque += Eigen::Vector3d(b.tix[l], b.tiy[l], b.tiz[l]);
+      if constexpr (kRolling == rolling::Model::Edem) sums.rollingBudget += b.budgetI[l];
       ++tally.contactsPW;
       const double overlap = b.overlap[l];
       tally.maxOverlapRatio = std::max(tally.maxOverlapRatio, 0.5 * overlap / p.radius[i]);
@@ -1298,13 +1329,15 @@ void World::computeForces() {
         const Eigen::Vector3d force(b.fx[l], b.fy[l], b.fz[l]);
         const Eigen::Vector3d torqueI(b.tix[l], b.tiy[l], b.tiz[l]);
         const Eigen::Vector3d torqueJ(b.tjx[l], b.tjy[l], b.tjz[l]);
-        p.force[i] += force;
-        p.torque[i] += torqueI;
-        if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[i] += b.budgetI[l];
+        ParticleStore::Load& sumsI = p.load[i];
+        sumsI.force += force;
+        sumsI.torque += torqueI;
+        if constexpr (kRolling == rolling::Model::Edem) sumsI.rollingBudget += b.budgetI[l];
         if (j < blockEnd) {
-          p.force[j] -= force;
-          p.torque[j] += torqueJ;
-          if constexpr (kRolling == rolling::Model::Edem) p.rollingBudget[j] += b.budgetJ[l];
+          ParticleStore::Load& sumsJ = p.load[j];
+          sumsJ.force -= force;
+          sumsJ.torque += torqueJ;
+          if constexpr (kRolling == rolling::Model::Edem) sumsJ.rollingBudget += b.budgetJ[l];
         } else {  // a cross pair (j is in a block above): its share goes to j's slot
           const int slot = blocks_.slotOf(k, static_cast<int>(j));
           CrossForce& cf = crossForce_[static_cast<std::size_t>(slot)];
@@ -1353,9 +1386,10 @@ void World::computeForces() {
     const std::size_t first = static_cast<std::size_t>(blocks_.blockStart[block]);
     const std::size_t last = blockEnd;
     for (std::size_t i = first; i < last; ++i) {
-      p.force[i] = p.mass[i] * g;
-      p.torque[i].setZero();
-      p.rollingBudget[i] = 0.0;
+      ParticleStore::Load& sums = p.load[i];
+      sums.force = p.mass[i] * g;
+      sums.torque.setZero();
+      sums.rollingBudget = 0.0;
     }
     // The block's wall contacts first, then its pairs.
     wallForces<kRolling>(first, last, b, tally);
@@ -1466,8 +1500,7 @@ void World::computeForces() {
         const double* __restrict v = reinterpret_cast<const double*>(p.velocity.data());
         const double* __restrict w = reinterpret_cast<const double*>(p.angularVelocity.data());
         const double* spring = reinterpret_cast<const double*>(neighbors_.history.shear.data());
-        const double* fAhead = reinterpret_cast<const double*>(p.force.data());
-        const double* tAhead = reinterpret_cast<const double*>(p.torque.data());
+        const ParticleStore::Load* sumsAhead = p.load.data();
         for (std::size_t c = 0; c < touching; ++c) {
           if (c + kPassTwoAhead < touching) {
             const std::size_t pairAhead = static_cast<std::size_t>(outPair[c + kPassTwoAhead]);
@@ -1480,8 +1513,7 @@ void World::computeForces() {
             __builtin_prefetch(w + 3 * ahead);
             __builtin_prefetch(spring + 3 * pairAhead);
             // and the partner's sums the pair's share goes to (read, then written back)
-            __builtin_prefetch(fAhead + 3 * ahead, 1);
-            __builtin_prefetch(tAhead + 3 * ahead, 1);
+            __builtin_prefetch(sumsAhead + ahead, 1);
           }
           const int k = outPair[c];
           const std::size_t i = static_cast<std::size_t>(outRow[c]);
@@ -1595,8 +1627,7 @@ void World::computeForces() {
             __builtin_prefetch(p.position[j].data(), 1);
             __builtin_prefetch(p.velocity[j].data(), 1);
             __builtin_prefetch(p.angularVelocity[j].data(), 1);
-            __builtin_prefetch(p.force[j].data(), 1);
-            __builtin_prefetch(p.torque[j].data(), 1);
+            __builtin_prefetch(&p.load[j], 1);
             const std::size_t first = static_cast<std::size_t>(blocks_.crossStart[j]);
             const std::size_t last = static_cast<std::size_t>(blocks_.crossStart[j + 1]) - 1;
             __builtin_prefetch(&crossForce_[first]);

@@ -149,7 +149,7 @@ TEST(VtuWriter, VtkReadsBackEveryBeadAndFieldExactly) {
     const std::size_t i = static_cast<std::size_t>(at[k]);  // bead id k
     const std::string of = " of bead " + std::to_string(k);
     const Eigen::Vector3d f =
-        p.lost[i] ? Eigen::Vector3d::Zero() : Eigen::Vector3d(p.force[i] - p.mass[i] * g);
+        p.lost[i] ? Eigen::Vector3d::Zero() : Eigen::Vector3d(p.load[i].force - p.mass[i] * g);
     EXPECT_EQ(arrays["id"]["values"][k].get<long>(), static_cast<long>(k));
     expectClose(arrays["radius"]["values"][k].get<double>(), p.radius[i], "radius" + of);
     expectClose(arrays["speed"]["values"][k].get<double>(), p.velocity[i].norm(), "speed" + of);

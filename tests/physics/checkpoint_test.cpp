@@ -47,6 +47,37 @@ TEST(Checkpoint, ResumedWorldContinuesBitForBit) {
   EXPECT_EQ(original->diagnostics().maxForcePP, resumed->diagnostics().maxForcePP);
 }
 
+// A state is read in chunks of 1 MiB an array (a damaged size field cannot make it allocate more
+// than the stream holds); the arrays read back hold no more room than their beads take. 50 000
+// beads: the vectors' arrays (24 bytes a bead) take two chunks, which grown by resize would have
+// left room for 87 380.
+TEST(Checkpoint, StateReadBackHoldsNoSlack) {
+  const MaterialSet ms = studyMeasuredSet();
+  WorldSettings s;
+  s.gravity.setZero();
+  World original(ms, s);
+  constexpr int kSide = 37;  // 37^3 = 50 653 beads on a loose lattice
+  for (int i = 0; i < kSide; ++i)
+    for (int j = 0; j < kSide; ++j)
+      for (int k = 0; k < kSide; ++k)
+        original.particles().add(Eigen::Vector3d(i, j, k) * 0.01, 3.175e-3, ms.particle.density);
+  original.step();  // a state holds the list and its build positions
+  std::stringstream state;
+  original.saveState(state);
+
+  World resumed(ms, s);
+  resumed.loadState(state);
+  const ParticleStore& p = resumed.particles();
+  ASSERT_EQ(p.size(), original.particles().size());
+  EXPECT_TRUE(bitwiseEqual(p.position, original.particles().position));
+  EXPECT_EQ(p.position.capacity(), p.size());
+  EXPECT_EQ(p.velocity.capacity(), p.size());
+  EXPECT_EQ(p.angularVelocity.capacity(), p.size());
+  EXPECT_EQ(p.load.capacity(), p.size());
+  EXPECT_EQ(p.radius.capacity(), p.size());
+  EXPECT_EQ(p.id.capacity(), p.size());
+}
+
 TEST(Checkpoint, ForeignOrTruncatedStateIsRejected) {
   const DiscCase c = smallSpinningCase();
   auto world = makeDiscWorld(c);

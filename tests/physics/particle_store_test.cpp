@@ -16,8 +16,8 @@ TEST(ParticleStore, AFilledPanHoldsNoSlack) {
   const ParticleStore& p = world->particles();
   ASSERT_GT(p.size(), 300u);
   EXPECT_EQ(p.position.capacity(), p.size());
-  EXPECT_EQ(p.torque.capacity(), p.size());
-  EXPECT_EQ(p.rollingBudget.capacity(), p.size());
+  EXPECT_EQ(p.load.capacity(), p.size());
+  EXPECT_EQ(p.radius.capacity(), p.size());
   EXPECT_EQ(p.lost.capacity(), p.size());
   EXPECT_EQ(p.id.capacity(), p.size());
 }
