@@ -229,8 +229,6 @@ void readVector(std::istream& in, std::vector<T>& v, std::uint64_t expected, con
   if (size != expected) throw std::runtime_error(std::string("state file corrupt (") + what + ")");
   readVectorChunked(in, v, size);
 }
-}  // namespace
-
 /// One field of the beads' sums (ParticleStore::Load), an array of its own as the state file
 /// holds it.
 template <class T>
@@ -244,6 +242,7 @@ void setLoadField(ParticleStore& p, const std::vector<T>& v, T ParticleStore::Lo
   p.load.resize(v.size());
   for (std::size_t i = 0; i < v.size(); ++i) p.load[i].*field = v[i];
 }
+}  // namespace
 
 void World::saveState(std::ostream& out) const {
   if (halfStepAhead_)
